@@ -1,0 +1,101 @@
+"""Configurations: the platform pose plus one [x, y, yaw] per base (world frame).
+
+Platform pose coordinates by model: ``point2`` [x, z]; ``planar3`` [x, z, theta_y];
+``point3`` [x, y, z]; ``spatial6`` [x, y, z, roll, pitch, yaw] (R = Rz(yaw) Ry(pitch) Rx(roll)).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from planner.errors import InputError
+from planner.model.robot import Robot, frozen_array
+
+
+@dataclass(frozen=True)
+class Configuration:
+    """``platform`` (n_pose,) and ``bases`` (p, 3) as read-only arrays."""
+
+    platform: np.ndarray
+    bases: np.ndarray
+
+    @staticmethod
+    def of(robot: Robot, platform, bases, source: str = "configuration") -> "Configuration":
+        """Validate shapes and values against ``robot`` and build a configuration."""
+        coords = robot.platform.model.pose_coords
+        try:
+            pl = np.array(platform, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise InputError(source, "platform", f"expected {len(coords)} numbers ({', '.join(coords)})") from None
+        if pl.shape != (len(coords),):
+            raise InputError(source, "platform", f"a {robot.platform.model.name} pose has {len(coords)} numbers ({', '.join(coords)}), got {pl.size}")
+        try:
+            bs = np.array(bases, dtype=float)
+        except (TypeError, ValueError):
+            raise InputError(source, "bases", "expected one [x, y, yaw] per base") from None
+        if bs.ndim != 2 or bs.shape[1] != 3:
+            raise InputError(source, "bases", "expected one [x, y, yaw] per base")
+        if bs.shape[0] != robot.p:
+            raise InputError(source, "bases", f"robot {robot.name!r} has {robot.p} bases ({', '.join(b.name for b in robot.bases)}), got {bs.shape[0]} poses")
+        if not (np.all(np.isfinite(pl)) and np.all(np.isfinite(bs))):
+            raise InputError(source, "", "coordinates must be finite numbers")
+        return Configuration(frozen_array(pl), frozen_array(bs))
+
+
+def parse_numbers(text: str, what: str, count: int | None = None) -> list[float]:
+    """Parse ``"1.5,-2,0"`` (commas or spaces) into floats, with a one-line error."""
+    parts = [p for p in text.replace(",", " ").split() if p]
+    try:
+        vals = [float(p) for p in parts]
+    except ValueError:
+        bad = next(p for p in parts if not _is_float(p))
+        raise InputError(what, "", f"{bad!r} is not a number") from None
+    if count is not None and len(vals) != count:
+        raise InputError(what, "", f"expected {count} numbers, got {len(vals)}")
+    return vals
+
+
+def parse_bases(text: str, what: str = "--bases") -> list[list[float]]:
+    """Parse ``"X,Y,YAW;X,Y,YAW"`` into a list of base poses."""
+    groups = [g for g in text.split(";") if g.strip()]
+    if not groups:
+        raise InputError(what, "", "expected 'X,Y,YAW;X,Y,YAW;...'")
+    return [parse_numbers(g, f"{what} (base {k + 1})", 3) for k, g in enumerate(groups)]
+
+
+def _is_float(s: str) -> bool:
+    try:
+        float(s)
+        return True
+    except ValueError:
+        return False
+
+
+def read_config_file(path: str | Path) -> dict:
+    """Read a configuration file (TOML or JSON) holding ``platform``, ``bases`` and
+    optionally ``payload`` and ``wrench``."""
+    from planner.model.loader import read_toml
+
+    path = Path(path)
+    if path.suffix.lower() == ".json":
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            raise InputError(str(path), "", "file not found") from None
+        except json.JSONDecodeError as exc:
+            raise InputError(str(path), "", f"invalid JSON: {exc}") from None
+    else:
+        data = read_toml(path)
+    if not isinstance(data, dict):
+        raise InputError(str(path), "", "expected an object with 'platform' and 'bases'")
+    unknown = set(data) - {"platform", "bases", "payload", "wrench"}
+    if unknown:
+        raise InputError(str(path), sorted(unknown)[0], "unknown field (expected platform, bases, payload, wrench)")
+    for f in ("platform", "bases"):
+        if f not in data:
+            raise InputError(str(path), f, "missing required field")
+    return data

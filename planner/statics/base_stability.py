@@ -1,0 +1,183 @@
+"""Base stability (thesis 3.1.2) as linear inequalities ``G t <= h`` in the cable tensions.
+
+For base j with weight ``w_g = [0, 0, -m_j g]`` at its centre of mass ``g_j``, wheel contacts
+``c_k`` (counter-clockwise) and cables i pulling its exit points ``a_i`` towards the platform
+with force ``-u_i t_i``:
+
+* tipping about edge k (Eq. 3.13-3.14), ``u_Ck`` the unit vector from c_k to c_{k+1}:
+  ``sum_i u_Ck . ((c_k - a_i) x u_i) t_i <= m_j g cross2(u_Ck, g_j - c_k)``;
+* sliding (Eq. 3.16-3.22): the contact resultant ``f = [0, 0, m_j g] + sum_i u_i t_i``,
+  rotated into the base frame, lies in the pyramid ``[+-1, 0, -mu] f <= 0``,
+  ``[0, +-1, -mu] f <= 0`` (omitted when the friction coefficient is infinite);
+* no lift-off: ``f_z >= 0``.
+
+Rows follow :attr:`planner.model.robot.Robot.constraint_labels`: the cable limits first
+(``-t_i <= -t_min``, then ``t_i <= t_max``), then per base carrying cables its tipping,
+sliding and lift-off rows. Each base row involves that base's cables only.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from planner.statics.frames import base_point
+
+
+@njit(cache=True)
+def constraint_count(ra) -> int:
+    """Number of rows R of the full tension constraint system."""
+    m = ra.cable_base.shape[0]
+    R = 2 * m
+    for j in range(ra.base_mass.shape[0]):
+        if ra.base_has_cables[j]:
+            R += ra.n_contacts[j] + 1
+            if np.isfinite(ra.friction[j]):
+                R += 4
+    return R
+
+
+@njit(cache=True)
+def tension_constraints(ra, bases: np.ndarray, a: np.ndarray, u: np.ndarray, with_bases: bool = True):
+    """The system ``G t <= h``: G (R, m), h (R,).
+
+    With ``with_bases=False`` only the 2m cable-limit rows are returned (classical CDPR).
+    ``a`` (m, 3) exit points and ``u`` (m, 3) unit vectors from :func:`cable_geometry`.
+    """
+    m = ra.cable_base.shape[0]
+    R = constraint_count(ra) if with_bases else 2 * m
+    G = np.zeros((R, m))
+    h = np.zeros(R)
+    for i in range(m):
+        G[i, i] = -1.0
+        h[i] = -ra.t_min[i]
+        G[m + i, i] = 1.0
+        h[m + i] = ra.t_max[i]
+    if not with_bases:
+        return G, h
+    row = 2 * m
+    g = ra.gravity
+    for j in range(ra.base_mass.shape[0]):
+        if not ra.base_has_cables[j]:
+            continue
+        pose = bases[j]
+        W = ra.base_mass[j] * g
+        com = base_point(pose, ra.base_com[j])
+        nc = ra.n_contacts[j]
+        # tipping about each footprint edge
+        for k in range(nc):
+            ck = base_point(pose, ra.contacts[j, k])
+            cn = base_point(pose, ra.contacts[j, (k + 1) % nc])
+            ex, ey = cn[0] - ck[0], cn[1] - ck[1]
+            nrm = np.sqrt(ex * ex + ey * ey)
+            ex /= nrm
+            ey /= nrm
+            for i in range(m):
+                if ra.cable_base[i] != j:
+                    continue
+                dx, dy, dz = ck[0] - a[i, 0], ck[1] - a[i, 1], ck[2] - a[i, 2]
+                # u_C . (d x u_i) with u_C = [ex, ey, 0]
+                cx = dy * u[i, 2] - dz * u[i, 1]
+                cy = dz * u[i, 0] - dx * u[i, 2]
+                G[row, i] = ex * cx + ey * cy
+            h[row] = W * (ex * (com[1] - ck[1]) - ey * (com[0] - ck[0]))
+            row += 1
+        # sliding: friction pyramid faces in the base frame
+        mu = ra.friction[j]
+        c, s = np.cos(pose[2]), np.sin(pose[2])
+        if np.isfinite(mu):
+            for face in range(4):
+                # face normal in the base frame: (+-1, 0, -mu) or (0, +-1, -mu)
+                lx = 1.0 if face == 0 else (-1.0 if face == 1 else 0.0)
+                ly = 1.0 if face == 2 else (-1.0 if face == 3 else 0.0)
+                # rotate the horizontal part to the world frame (R_z(yaw) applied to the row)
+                wx = c * lx - s * ly
+                wy = s * lx + c * ly
+                for i in range(m):
+                    if ra.cable_base[i] == j:
+                        G[row, i] = wx * u[i, 0] + wy * u[i, 1] - mu * u[i, 2]
+                h[row] = mu * W
+                row += 1
+        # no lift-off: -f_z <= 0
+        for i in range(m):
+            if ra.cable_base[i] == j:
+                G[row, i] = -u[i, 2]
+        h[row] = W
+        row += 1
+    return G, h
+
+
+@njit(cache=True)
+def contact_resultants(ra, bases: np.ndarray, a: np.ndarray, u: np.ndarray, t: np.ndarray):
+    """Ground contact resultant force F (p, 3) and moment M (p, 3) about the world origin
+    (thesis Eq. 3.11, 3.21), for tensions ``t`` (m,)."""
+    p = ra.base_mass.shape[0]
+    F = np.zeros((p, 3))
+    M = np.zeros((p, 3))
+    for j in range(p):
+        W = ra.base_mass[j] * ra.gravity
+        gj = base_point(bases[j], ra.base_com[j])
+        F[j, 2] = W
+        # -g x w_g with w_g = (0, 0, -W)
+        M[j, 0] = gj[1] * W
+        M[j, 1] = -gj[0] * W
+    for i in range(ra.cable_base.shape[0]):
+        j = ra.cable_base[i]
+        F[j] += u[i] * t[i]
+        M[j, 0] += (a[i, 1] * u[i, 2] - a[i, 2] * u[i, 1]) * t[i]
+        M[j, 1] += (a[i, 2] * u[i, 0] - a[i, 0] * u[i, 2]) * t[i]
+        M[j, 2] += (a[i, 0] * u[i, 1] - a[i, 1] * u[i, 0]) * t[i]
+    return F, M
+
+
+def zmp_from_resultants(F: np.ndarray, M: np.ndarray) -> np.ndarray:
+    """ZMP (p, 2) on the floor (Eq. 3.12) from contact resultants; NaN where F_z <= 0."""
+    F = np.asarray(F)
+    M = np.asarray(M)
+    out = np.full((F.shape[0], 2), np.nan)
+    ok = F[:, 2] > 1e-12
+    out[ok, 0] = -M[ok, 1] / F[ok, 2]
+    out[ok, 1] = M[ok, 0] / F[ok, 2]
+    return out
+
+
+def normalized_zmp(contacts: np.ndarray, zmp_local: np.ndarray) -> np.ndarray:
+    """Normalised ZMP (2,) of a point in a convex CCW footprint (base frame).
+
+    ``xi`` places the point along the footprint's chord parallel to the base x axis at the
+    point's y (0 at one end, 1 at the other); ``eta`` along the chord parallel to y at the
+    point's x. Beyond the footprint's extent the chord at the nearest extreme is used. Both
+    are in [0, 1] exactly when the point lies in the footprint; for a rectangle they are the
+    usual per-axis normalisation. NaN in (no contact force), NaN out.
+    """
+    q = np.asarray(zmp_local, dtype=float)
+    if not np.all(np.isfinite(q)):
+        return np.full(2, np.nan)
+    P = np.asarray(contacts, dtype=float)
+    out = np.empty(2)
+    for axis in (0, 1):
+        other = 1 - axis
+        level = min(max(q[other], P[:, other].min()), P[:, other].max())
+        lo, hi = _chord(P, other, level, axis)
+        extent = P[:, axis].max() - P[:, axis].min()
+        if hi - lo > 1e-9 * extent:
+            out[axis] = (q[axis] - lo) / (hi - lo)
+        else:  # the chord is a single vertex: inside only at that vertex
+            d = q[axis] - lo
+            out[axis] = 0.5 if d == 0 else (d / extent if d < 0 else 1.0 + d / extent)
+    return out
+
+
+def _chord(P: np.ndarray, level_axis: int, level: float, along: int) -> tuple[float, float]:
+    """Extent along ``along`` of the convex polygon P cut at ``P[:, level_axis] == level``."""
+    vals = []
+    n = len(P)
+    for k in range(n):
+        p0, p1 = P[k], P[(k + 1) % n]
+        d0, d1 = p0[level_axis] - level, p1[level_axis] - level
+        if d0 == 0.0:
+            vals.append(p0[along])
+        if d0 * d1 < 0:
+            s = d0 / (d0 - d1)
+            vals.append(p0[along] + s * (p1[along] - p0[along]))
+    return min(vals), max(vals)

@@ -1,0 +1,135 @@
+"""The tension distribution algorithm: centroid of the feasible cable tension domain.
+
+Given ``W t = w`` and the constraints ``G t <= h`` (cable limits and, for an MCDPR, base
+tipping, sliding and lift-off; thesis Eq. 3.44), the feasible tensions form a polytope of
+dimension r = m - n in the affine set ``t = t_P + N lam``. The solution is its centroid
+(midpoint for r = 1, area centroid for r = 2, volume centroid for r >= 3), mapped back by
+Eq. 3.24.
+
+Guarantees: when the set is non-empty the result satisfies ``W t = w`` and every row to
+round-off; the centroid does not depend on the choice of the null-space basis (centroids
+commute with the isometry lam -> t_P + N lam), and it moves continuously with the
+configuration and the wrench wherever the set keeps a non-empty interior, so tensions along
+a smooth trajectory are continuous. An empty set is reported with the constraints that
+conflict, not raised.
+"""
+
+from __future__ import annotations
+
+
+import numpy as np
+
+from planner.errors import RankDeficientError
+from planner.model.config import Configuration
+from planner.model.robot import Robot
+from planner.statics.required_wrench import reduce_wrench, static_wrench
+from planner.statics.snapshot import Statics, statics_at
+from planner.tda.conflicts import conflicting_rows
+from planner.tda.interval import feasible_interval
+from planner.tda.lambda_space import RANK_TOL, reduce_to_lambda
+from planner.tda.polygon import clip_polygon, polygon_centroid
+from planner.tda.polytope import chebyshev_centre, polytope_centroid
+from planner.tda.result import TensionDistribution
+
+#: relative tolerance on the constraints (scaled by the largest tension bound)
+FEAS_TOL = 1e-10
+
+
+def distribute_tensions(W: np.ndarray, w: np.ndarray, G: np.ndarray, h: np.ndarray,
+                        t_min: np.ndarray, t_max: np.ndarray,
+                        labels: tuple[str, ...] | None = None) -> TensionDistribution:
+    """Centroid tension distribution for ``W t = w``, ``G t <= h``.
+
+    W (n, m) full row rank, w (n,), G (R, m), h (R,); t_min, t_max (m,) the cable limits
+    (they bound the search region; they must also appear among the rows of G).
+    Raises :class:`RankDeficientError` if W has rank < n.
+    """
+    W = np.ascontiguousarray(W, dtype=float)
+    G = np.ascontiguousarray(G, dtype=float)
+    w = np.ascontiguousarray(w, dtype=float)
+    h = np.ascontiguousarray(h, dtype=float)
+    n, m = W.shape
+    r = m - n
+    labels = tuple(labels) if labels is not None else tuple(f"row{k}" for k in range(G.shape[0]))
+    tP, N, A, b, ratio = reduce_to_lambda(W, w, G, h)
+    if ratio < RANK_TOL:
+        raise RankDeficientError("configuration", "", f"the wrench matrix has rank < {n} here "
+                                 f"(singular-value ratio {ratio:.1e}): the cables cannot hold the platform")
+    bound = float(np.sqrt(np.sum(np.maximum((t_max - tP) ** 2, (t_min - tP) ** 2)))) * 1.01 + 1.0
+    tol = FEAS_TOL * max(1.0, float(np.max(np.abs(t_max))))
+
+    def done(lam, method, degenerate, vertices):
+        t = tP + N @ lam
+        return TensionDistribution(True, t, h - G @ t, labels, (), method, degenerate,
+                                   lam, tP, N, vertices)
+
+    def infeasible(method, rows):
+        return TensionDistribution(False, None, None, labels, tuple(labels[k] for k in rows),
+                                   method, False, None, tP, N, None)
+
+    if r == 0:
+        viol = np.where(b < -tol)[0]
+        if len(viol):
+            return infeasible("exact", [int(viol[np.argmin(b[viol])])])
+        return done(np.zeros(0), "exact", True, np.zeros((1, 0)))
+    if r == 1:
+        lo, hi, k_lo, k_hi = feasible_interval(A[:, 0], b, tol)
+        if lo > hi + tol:
+            return infeasible("interval", sorted({k_lo, k_hi}))
+        degenerate = hi - lo <= tol
+        mid = 0.5 * (lo + hi) if not degenerate else 0.5 * (min(lo, hi) + max(lo, hi))
+        return done(np.array([mid]), "interval", degenerate, np.array([[lo], [hi]]))
+    if r == 2:
+        V, _ = clip_polygon(A, b, bound)
+        if len(V):
+            c, area = polygon_centroid(V)
+            return done(c, "polygon", area <= 1e-12 * bound * bound, V)
+        return _empty_or_flat(A, b, bound, tol, "polygon", done, infeasible)
+    centre, radius = chebyshev_centre(A, b, bound)
+    if centre is None or radius <= tol:
+        return _empty_or_flat(A, b, bound, tol, "polytope", done, infeasible)
+    V, c = polytope_centroid(A, b, centre)
+    return done(c, "polytope", False, V)
+
+
+def _empty_or_flat(A, b, bound, tol, method, done, infeasible):
+    """The set is empty or has no interior: name the conflict, or return a point of it."""
+    rows = conflicting_rows(A, b)
+    if rows:
+        return infeasible(method, rows)
+    centre, radius = chebyshev_centre(A, b - tol, bound)
+    if centre is None:
+        centre, radius = chebyshev_centre(A, b + tol, bound)
+    if centre is None:  # cannot happen when no Farkas certificate exists; be explicit anyway
+        return infeasible(method, [])
+    return done(centre, method, True, centre[None, :])
+
+
+def required_wrench(robot: Robot, config: Configuration, payload: float = 0.0,
+                    external: np.ndarray | None = None) -> np.ndarray:
+    """The wrench (n,) the cables must supply: weight of platform and payload plus
+    ``external`` (6,) applied to the platform, in the platform model's components."""
+    return reduce_wrench(robot, static_wrench(robot, config.platform, payload, external))
+
+
+def tension_distribution(robot: Robot, config: Configuration, payload: float = 0.0,
+                         external: np.ndarray | None = None, base_conditions: bool = True,
+                         statics: Statics | None = None) -> TensionDistribution:
+    """Run the TDA at ``config`` for the static weight of platform plus ``payload`` [kg] and
+    an optional ``external`` wrench (6,) on the platform.
+
+    ``base_conditions=False`` gives the classical CDPR distribution (cable limits only).
+    """
+    s = statics if statics is not None else statics_at(robot, config, with_bases=base_conditions)
+    G, h = (s.G, s.h) if base_conditions else (s.G[: 2 * robot.m], s.h[: 2 * robot.m])
+    labels = robot.constraint_labels if base_conditions else robot.constraint_labels[: 2 * robot.m]
+    ra = robot.arrays
+    w = required_wrench(robot, config, payload, external)
+    try:
+        return distribute_tensions(s.W, w, G, h, ra.t_min, ra.t_max, labels)
+    except RankDeficientError as exc:
+        raise RankDeficientError(
+            "configuration", "", f"{exc.problem} (platform {list(config.platform)})") from None
+
+
+__all__ = ["distribute_tensions", "tension_distribution", "required_wrench"]

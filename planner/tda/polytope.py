@@ -1,0 +1,61 @@
+"""The feasible set for r >= 3 degrees of redundancy: a convex polytope in lambda-space.
+
+Its volume centroid is computed exactly: a Chebyshev centre from an LP (HiGHS) gives an
+interior point, Qhull's half-space intersection the vertices, and a triangulation of the
+hull into cones from the interior point the centroid. Cost grows with the number of
+vertices (milliseconds for r = 5 with ~50 rows).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.optimize import linprog
+from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
+
+
+def chebyshev_centre(A: np.ndarray, b: np.ndarray, bound: float):
+    """Centre (r,) and radius of the largest ball in ``{A lam <= b, |lam_i| <= bound}``;
+    (None, -inf) when the set is empty."""
+    R, r = A.shape
+    norms = np.linalg.norm(A, axis=1)
+    c = np.zeros(r + 1)
+    c[-1] = -1.0
+    res = linprog(c, A_ub=np.hstack([A, norms[:, None]]), b_ub=b,
+                  bounds=[(-bound, bound)] * r + [(None, bound)], method="highs")
+    if res.status != 0:
+        return None, -math.inf
+    return res.x[:r], float(res.x[-1])
+
+
+def polytope_centroid(A: np.ndarray, b: np.ndarray, interior: np.ndarray):
+    """Vertices (k, r) and volume centroid (r,) of the bounded set ``A lam <= b`` around the
+    strictly interior point ``interior``; the centroid is the vertex mean if Qhull finds the
+    set flat."""
+    hs = HalfspaceIntersection(np.hstack([A, -b[:, None]]), interior)
+    V = hs.intersections
+    V = V[np.all(np.isfinite(V), axis=1)]
+    V = _unique_rows(V)
+    try:
+        hull = ConvexHull(V)
+    except QhullError:
+        return V, V.mean(axis=0)
+    c0 = V[hull.vertices].mean(axis=0)
+    simp = V[hull.simplices]  # (f, r, r): facets triangulated
+    D = simp - c0
+    vol = np.abs(np.linalg.det(D))
+    cent = (c0 + simp.sum(axis=1)) / (A.shape[1] + 1)
+    total = vol.sum()
+    if total <= 0:
+        return V[hull.vertices], c0
+    return V[hull.vertices], (vol[:, None] * cent).sum(axis=0) / total
+
+
+def _unique_rows(V: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+    if len(V) == 0:
+        return V
+    scale = max(1.0, float(np.abs(V).max()))
+    key = np.round(V / (tol * scale)).astype(np.int64)
+    _, idx = np.unique(key, axis=0, return_index=True)
+    return V[np.sort(idx)]
