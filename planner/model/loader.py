@@ -270,6 +270,9 @@ def read_toml(path: str | Path) -> dict:
 def load_robot(path: str | Path) -> Robot:
     """Load a robot file (TOML). Shipped robots can be named without a path: ``mopick``."""
     p = resolve_robot_path(path)
+    if not p.exists():
+        shipped = ", ".join(sorted(f.stem for f in ROBOTS_DIR.glob("*.toml")))
+        raise InputError(str(path), "", f"file not found (shipped robots: {shipped})")
     return robot_from_dict(read_toml(p), source=str(p))
 
 

@@ -1,0 +1,57 @@
+"""The ``mcdpr`` command line: one sub-command per module in this package."""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+
+from planner.errors import InputError
+
+_NUMERIC = re.compile(r"^-[\d.]")
+
+
+def join_negative_values(argv: list[str], value_options: set[str]) -> list[str]:
+    """Let options take values that start with '-' (negative coordinates): turn
+    ``--platform -1,2`` into ``--platform=-1,2`` so argparse does not read a flag."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        tok = argv[i]
+        if tok in value_options and i + 1 < len(argv) and _NUMERIC.match(argv[i + 1]):
+            out.append(f"{tok}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(tok)
+        i += 1
+    return out
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from planner.cli import study_cmd, tda_cmd
+
+    parser = argparse.ArgumentParser(prog="mcdpr", description="Planning and analysis of Mobile Cable-Driven Parallel Robots.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for mod in (tda_cmd, study_cmd):
+        mod.register(sub)
+    return parser
+
+
+VALUE_OPTIONS = {"--platform", "--bases", "--wrench", "--payload", "--config", "--out"}
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser()
+    args = parser.parse_args(join_negative_values(argv, VALUE_OPTIONS))
+    if not getattr(args, "command", None):
+        parser.print_help()
+        return 2
+    try:
+        return int(args.func(args) or 0)
+    except InputError as exc:
+        print(f"mcdpr {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"mcdpr {args.command}: interrupted", file=sys.stderr)
+        return 130
