@@ -148,8 +148,9 @@ def thesis_cases() -> list[TrajectoryCase]:
         np.array([[0.0, 0.0, 0.0], [6.0, 0.0, np.pi]]), piecewise_path(rect, [3.0, 2.0, 3.0, 2.0]), 10.0)]
 
     fastkit = robot_variant("fastkit", platform_mass=10.0, tension=[0.0, 200.0])
-    fk_bases = np.array([[0.0, 0.0, 0.0], [3.4, 0.0, np.pi]])
-    fk_pts = np.array([[1.0, 0.0, 0.6, 0, 0, 0], [1.7, 0.0, 1.6, 0, 0, 0], [2.6, 0.0, 0.7, 0, 0, 0]])
+    # bases deployed 4 m apart; the box is picked from a shelf at 1.95 m and carried along it
+    fk_bases = np.array([[0.0, 0.0, 0.0], [4.0, 0.0, np.pi]])
+    fk_pts = np.array([[1.0, 0.0, 1.0, 0, 0, 0], [1.2, 0.0, 1.95, 0, 0, 0], [2.8, 0.0, 1.95, 0, 0, 0]])
     cases.append(TrajectoryCase(
         "fastkit_pick_place", "FASTKIT: 10 s pick-and-place, 5 kg picked at 5 s", fastkit, fk_bases,
         piecewise_path(fk_pts, [5.0, 5.0]), 10.0, payload=lambda t: 5.0 if t >= 5.0 else 0.0, events=(5.0,)))
