@@ -12,16 +12,19 @@ from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError, field_validator, model_validator
 
 from planner.errors import InputError
 from planner.model.robot import MOBILITIES, PLATFORM_MODELS, Base, Cable, Platform, Robot
 from planner.model.robot import frozen_array as _ro
 
-Finite = Annotated[float, Field(allow_inf_nan=False)]
+# Strict numbers: a TOML boolean or a quoted number where a number belongs is an error,
+# not silently converted (integers are accepted as floats).
+Number = Annotated[float, Strict()]
+Finite = Annotated[float, Strict(), Field(allow_inf_nan=False)]
 Vec2 = tuple[Finite, Finite]
 Vec3 = tuple[Finite, Finite, Finite]
-Pair = tuple[float, float]
+Pair = tuple[Number, Number]
 
 
 class _Spec(BaseModel):
@@ -32,7 +35,27 @@ class PlatformSpec(_Spec):
     model: Literal["point2", "planar3", "point3", "spatial6"]
     mass: Annotated[Finite, Field(gt=0)]
     com: Vec3 = (0.0, 0.0, 0.0)
-    inertia: tuple[Finite, Finite, Finite] | tuple[Vec3, Vec3, Vec3] | None = None
+    inertia: Any = None
+
+    @field_validator("inertia")
+    @classmethod
+    def _inertia_shape(cls, v):
+        """Three principal moments [Ixx, Iyy, Izz] or a 3 x 3 matrix, all finite numbers."""
+        if v is None:
+            return v
+        def number(x, where):
+            if isinstance(x, bool) or not isinstance(x, (int, float)):
+                raise ValueError(f"{where} must be a number, got {x!r}")
+            if not math.isfinite(x):
+                raise ValueError(f"{where} must be finite, got {x!r}")
+            return float(x)
+        if not isinstance(v, list) or len(v) != 3:
+            raise ValueError("expected [Ixx, Iyy, Izz] or a 3 x 3 matrix (kg m^2)")
+        if all(isinstance(row, list) for row in v):
+            if any(len(row) != 3 for row in v):
+                raise ValueError("a 3 x 3 matrix needs three rows of three numbers")
+            return [[number(x, f"inertia[{i}][{k}]") for k, x in enumerate(row)] for i, row in enumerate(v)]
+        return [number(x, f"inertia[{i}]") for i, x in enumerate(v)]
 
 
 class BaseSpec(_Spec):
@@ -40,7 +63,7 @@ class BaseSpec(_Spec):
     mass: Annotated[Finite, Field(gt=0)]
     com: Vec3
     contacts: list[Vec2]
-    friction: Annotated[float, Field(ge=0)]
+    friction: Annotated[Number, Field(ge=0)]
     radius: Annotated[Finite, Field(gt=0)] | None = None
     footprint: list[Vec2] | None = None
     height: Annotated[Finite, Field(gt=0)]
@@ -90,7 +113,7 @@ class BaseSpec(_Spec):
 
 class CableDefaults(_Spec):
     tension: Pair | None = None
-    speed: Annotated[float, Field(gt=0)] | None = None
+    speed: Annotated[Finite, Field(gt=0)] | None = None
     length: Pair | None = None
     drum_radius: Annotated[Finite, Field(gt=0)] | None = None
 

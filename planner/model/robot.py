@@ -7,7 +7,7 @@ All arrays are read-only numpy arrays in SI units.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from functools import cached_property
 from typing import NamedTuple
 
@@ -49,6 +49,35 @@ PLATFORM_MODELS: dict[str, PlatformModel] = {
 MOBILITIES = ("holonomic", "diff-drive", "fixed", "x-only")
 
 
+class ValueEquality:
+    """Equality and hashing by value for frozen dataclasses holding numpy arrays (the
+    generated ``__eq__`` would compare arrays element-wise and fail)."""
+
+    def _value_key(self) -> tuple:
+        out = []
+        for f in fields(self):
+            if not f.compare:
+                continue
+            out.append(_freeze(getattr(self, f.name)))
+        return tuple(out)
+
+    def __eq__(self, other) -> bool:
+        return type(self) is type(other) and self._value_key() == other._value_key()
+
+    def __hash__(self) -> int:
+        return hash(self._value_key())
+
+
+def _freeze(v):
+    if isinstance(v, np.ndarray):
+        return (v.shape, tuple(v.ravel().tolist()))
+    if isinstance(v, ValueEquality):
+        return v._value_key()
+    if isinstance(v, (tuple, list)):
+        return tuple(_freeze(x) for x in v)
+    return v
+
+
 def frozen_array(a) -> np.ndarray:
     """A read-only float copy of ``a``."""
     arr = np.array(a, dtype=float)
@@ -56,8 +85,8 @@ def frozen_array(a) -> np.ndarray:
     return arr
 
 
-@dataclass(frozen=True)
-class Platform:
+@dataclass(frozen=True, eq=False)
+class Platform(ValueEquality):
     """The moving platform. ``com`` (3,) in the platform frame, ``inertia`` (3, 3) about the com."""
 
     model: PlatformModel
@@ -66,8 +95,8 @@ class Platform:
     inertia: np.ndarray
 
 
-@dataclass(frozen=True)
-class Base:
+@dataclass(frozen=True, eq=False)
+class Base(ValueEquality):
     """A wheeled mobile base.
 
     ``com`` (3,) and ``contacts`` (c, 2) are in the base frame; contacts are wheel-ground
@@ -91,8 +120,8 @@ class Base:
     track: float | None = None
 
 
-@dataclass(frozen=True)
-class Cable:
+@dataclass(frozen=True, eq=False)
+class Cable(ValueEquality):
     """A cable from the exit point ``exit`` (3,) on base ``base`` (index, base frame) to the
     anchor ``anchor`` (3,) on the platform (platform frame). ``tension`` = [min, max] in N,
     ``speed`` = max |dl/dt| in m/s, ``length`` = [min, max] in m, ``drum_radius`` [m] of
@@ -130,8 +159,8 @@ class RobotArrays(NamedTuple):
     base_has_cables: np.ndarray  # (p,) bool
 
 
-@dataclass(frozen=True)
-class Robot:
+@dataclass(frozen=True, eq=False)
+class Robot(ValueEquality):
     """A mobile cable-driven parallel robot. Build it with :func:`planner.load_robot`."""
 
     name: str

@@ -26,7 +26,7 @@ from planner.statics.required_wrench import reduce_wrench, static_wrench
 from planner.statics.snapshot import Statics, statics_at
 from planner.tda.conflicts import conflicting_rows
 from planner.tda.interval import feasible_interval
-from planner.tda.lambda_space import RANK_TOL, reduce_to_lambda
+from planner.tda.lambda_space import RANK_TOL, drop_constant_rows, reduce_to_lambda, search_half_width
 from planner.tda.polygon import clip_polygon, polygon_centroid
 from planner.tda.polytope import chebyshev_centre, polytope_centroid
 from planner.tda.result import TensionDistribution
@@ -55,8 +55,8 @@ def distribute_tensions(W: np.ndarray, w: np.ndarray, G: np.ndarray, h: np.ndarr
     if ratio < RANK_TOL:
         raise RankDeficientError("configuration", "", f"the wrench matrix has rank < {n} here "
                                  f"(singular-value ratio {ratio:.1e}): the cables cannot hold the platform")
-    bound = float(np.sqrt(np.sum(np.maximum((t_max - tP) ** 2, (t_min - tP) ** 2)))) * 1.01 + 1.0
-    tol = FEAS_TOL * max(1.0, float(np.max(np.abs(t_max))))
+    bound = search_half_width(tP, t_min, t_max)
+    tol = FEAS_TOL * max(1.0, float(np.abs(t_max).max()))
 
     def done(lam, method, degenerate, vertices):
         t = tP + N @ lam
@@ -67,41 +67,40 @@ def distribute_tensions(W: np.ndarray, w: np.ndarray, G: np.ndarray, h: np.ndarr
         return TensionDistribution(False, None, None, labels, tuple(labels[k] for k in rows),
                                    method, False, None, tP, N, None)
 
+    method = {0: "exact", 1: "interval", 2: "polygon"}.get(r, "polytope")
+    # Rows constant on W t = w (e.g. a base's total vertical pull when the null space cannot
+    # change it) have A_k = 0 up to round-off: decide them alone and drop them, so that
+    # neither the interval nor the LPs divide by round-off.
+    A, b, keep, worst = drop_constant_rows(A, b, G, tol)
+    if worst >= 0:
+        return infeasible(method, [int(worst)])
+
     if r == 0:
-        viol = np.where(b < -tol)[0]
-        if len(viol):
-            return infeasible("exact", [int(viol[np.argmin(b[viol])])])
-        return done(np.zeros(0), "exact", True, np.zeros((1, 0)))
+        return done(np.zeros(0), method, True, np.zeros((1, 0)))
     if r == 1:
         lo, hi, k_lo, k_hi = feasible_interval(A[:, 0], b, tol)
         if lo > hi + tol:
-            return infeasible("interval", sorted({k_lo, k_hi}))
+            return infeasible(method, sorted({int(keep[k_lo]), int(keep[k_hi])}))
         degenerate = hi - lo <= tol
-        mid = 0.5 * (lo + hi) if not degenerate else 0.5 * (min(lo, hi) + max(lo, hi))
-        return done(np.array([mid]), "interval", degenerate, np.array([[lo], [hi]]))
+        return done(np.array([0.5 * (lo + hi)]), method, degenerate, np.array([[lo], [hi]]))
     if r == 2:
         V, _ = clip_polygon(A, b, bound)
         if len(V):
             c, area = polygon_centroid(V)
-            return done(c, "polygon", area <= 1e-12 * bound * bound, V)
-        return _empty_or_flat(A, b, bound, tol, "polygon", done, infeasible)
-    centre, radius = chebyshev_centre(A, b, bound)
-    if centre is None or radius <= tol:
-        return _empty_or_flat(A, b, bound, tol, "polytope", done, infeasible)
-    V, c = polytope_centroid(A, b, centre)
-    return done(c, "polytope", False, V)
-
-
-def _empty_or_flat(A, b, bound, tol, method, done, infeasible):
-    """The set is empty or has no interior: name the conflict, or return a point of it."""
+            return done(c, method, area <= 1e-12 * bound * bound, V)
+    else:
+        centre, radius = chebyshev_centre(A, b, bound)
+        if centre is not None and radius > tol:
+            V, c = polytope_centroid(A, b, centre)
+            return done(c, method, False, V)
+    # empty, or without interior: name the conflict, or return a point of the flat set
     rows = conflicting_rows(A, b)
     if rows:
-        return infeasible(method, rows)
-    centre, radius = chebyshev_centre(A, b - tol, bound)
-    if centre is None:
-        centre, radius = chebyshev_centre(A, b + tol, bound)
-    if centre is None:  # cannot happen when no Farkas certificate exists; be explicit anyway
-        return infeasible(method, [])
+        return infeasible(method, [int(keep[k]) for k in rows])
+    centre, radius = chebyshev_centre(A, b, bound)
+    if centre is None or radius < -tol:
+        viol = np.where(A @ centre - b > tol)[0] if centre is not None else np.arange(len(b))
+        return infeasible(method, [int(keep[k]) for k in viol])
     return done(centre, method, True, centre[None, :])
 
 

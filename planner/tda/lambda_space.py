@@ -24,3 +24,48 @@ def reduce_to_lambda(W: np.ndarray, w: np.ndarray, G: np.ndarray, h: np.ndarray)
     A = G @ N
     b = h - G @ tP
     return tP, N, A, b, ratio
+
+
+@njit(cache=True)
+def drop_constant_rows(A: np.ndarray, b: np.ndarray, G: np.ndarray, tol: float):
+    """Split off the rows constant on W t = w (|A_k| <= 1e-12 |G_k|, round-off of the SVD).
+
+    Returns (A_kept, b_kept, keep (K,) int64, worst): ``worst`` is the index of the most
+    violated constant row (b_k < -tol), or -1 when every constant row holds.
+    """
+    R, r = A.shape
+    keep = np.empty(R, dtype=np.int64)
+    K = 0
+    worst = -1
+    for k in range(R):
+        a2 = 0.0
+        for i in range(r):
+            a2 += A[k, i] * A[k, i]
+        g2 = 0.0
+        for i in range(G.shape[1]):
+            g2 += G[k, i] * G[k, i]
+        if a2 <= 1e-24 * g2:
+            if b[k] < -tol and (worst < 0 or b[k] < b[worst]):
+                worst = k
+        else:
+            keep[K] = k
+            K += 1
+    keep = keep[:K].copy()
+    Ak = np.empty((K, r))
+    bk = np.empty(K)
+    for q in range(K):
+        Ak[q] = A[keep[q]]
+        bk[q] = b[keep[q]]
+    return Ak, bk, keep, worst
+
+
+@njit(cache=True)
+def search_half_width(tP: np.ndarray, t_min: np.ndarray, t_max: np.ndarray) -> float:
+    """A half-width that surely contains the feasible set in lambda-space: with N orthonormal,
+    |lam| = |t - t_P| <= sqrt(sum_i max((t_max_i - tP_i)^2, (t_min_i - tP_i)^2))."""
+    s = 0.0
+    for i in range(tP.shape[0]):
+        a = (t_max[i] - tP[i]) ** 2
+        c = (t_min[i] - tP[i]) ** 2
+        s += a if a > c else c
+    return np.sqrt(s) * 1.01 + 1.0
