@@ -1,0 +1,98 @@
+"""``mcdpr margin``: capacity margin at one configuration; ``mcdpr workspace``: a
+wrench-feasible workspace map."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from planner.cli.tda_cmd import add_configuration_arguments, configuration_from_args
+from planner.errors import InputError
+from planner.model.config import Configuration, parse_bases, parse_numbers
+from planner.model.loader import load_robot
+from planner.wrench import capacity_margin, required_wrench_set
+from planner.wrench.workspace import parse_grid, plot_workspace, workspace_map
+
+
+def register(sub) -> None:
+    p = sub.add_parser("margin", help="capacity margin at a configuration",
+                       description="Capacity margin mu of the required wrench set (default: the static "
+                       "weight of platform plus payload; --rws-box adds a box of half-widths around it) "
+                       "with base tipping and sliding, the binding facet's constraints, and the "
+                       "cable-limits-only margin for comparison.")
+    add_configuration_arguments(p)
+    p.add_argument("--rws-box", metavar="DFX,DFY,DFZ,DMX,DMY,DMZ",
+                   help="half-widths of a box around the required wrench [N, N m]; the platform model's components are used")
+    p.add_argument("--method", choices=["hsm", "hull"], default="hsm", help="hyperplane shifting (default) or Qhull hull (reference)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=run_margin)
+
+    w = sub.add_parser("workspace", help="wrench-feasible workspace map (PNG)",
+                       description="Capacity margin over a grid of platform poses for one base layout; "
+                       "the region lost to base tipping or sliding is shown in grey.")
+    w.add_argument("robot", help="robot file (TOML) or a shipped robot name")
+    w.add_argument("--bases", required=True, metavar="X,Y,YAW;...", help="one pose per base, in file order")
+    w.add_argument("--grid", required=True, metavar="A=START:STOP:N,B=START:STOP:N",
+                   help="two platform coordinates to vary, e.g. x=-1.5:1.5:100,y=-1.5:1.5:100")
+    w.add_argument("--platform", metavar="POSE", help="the other platform coordinates (a full pose; grid values replace theirs)")
+    w.add_argument("--payload", metavar="KG", help="carried payload [kg] (default 0)")
+    w.add_argument("--rws-box", metavar="DFX,DFY,DFZ,DMX,DMY,DMZ", help="half-widths of a box around the required wrench")
+    w.add_argument("--out", required=True, metavar="FILE.png", help="output figure (a .json of the margins is written beside it)")
+    w.set_defaults(func=run_workspace)
+
+
+def _box(text: str | None) -> np.ndarray | None:
+    return None if text is None else np.array(parse_numbers(text, "--rws-box", 6))
+
+
+def run_margin(args) -> int:
+    robot, config, payload, wrench = configuration_from_args(args)
+    rws = required_wrench_set(robot, config, payload, _box(args.rws_box), wrench)
+    res = capacity_margin(robot, config, rws, method=args.method)
+    if args.json:
+        print(json.dumps({
+            "robot": robot.name, "margin": res.margin, "margin_cdpr": res.margin_cdpr,
+            "binding": ", ".join(res.binding), "binding_constraints": list(res.binding),
+            "binding_cdpr": list(res.binding_cdpr),
+            "binding_normal": None if res.normal is None else res.normal.tolist(),
+            "wrench_components": list(robot.platform.model.wrench_names),
+            "rws_vertices": rws.tolist(), "method": args.method, "payload": payload,
+        }, indent=2))
+        return 0
+    inside = "inside" if res.margin > 0 else "NOT inside"
+    print(f"{robot.name}: required wrench set ({len(rws)} vertices) is {inside} the available wrench set")
+    print(f"  capacity margin mu       {res.margin:12.6f}   binding: {', '.join(res.binding) or '-'}")
+    print(f"  cable limits only (CDPR) {res.margin_cdpr:12.6f}   binding: {', '.join(res.binding_cdpr) or '-'}")
+    print(f"  cost of base stability   {res.margin_cdpr - res.margin:12.6f}")
+    return 0
+
+
+def run_workspace(args) -> int:
+    robot = load_robot(args.robot)
+    bases = parse_bases(args.bases)
+    grid = parse_grid(robot, args.grid)
+    n = len(robot.platform.model.pose_coords)
+    template = parse_numbers(args.platform, "--platform", n) if args.platform else [0.0] * n
+    payload = parse_numbers(args.payload, "--payload", 1)[0] if args.payload else 0.0
+    if payload < 0:
+        raise InputError("--payload", "", f"must be >= 0 kg, got {payload}")
+    if not str(args.out).lower().endswith(".png"):
+        raise InputError("--out", "", f"expected a .png file name, got {args.out!r}")
+    Configuration.of(robot, template, bases, source="command line")
+    t0 = time.perf_counter()
+    ws = workspace_map(robot, bases, template, grid, payload, _box(args.rws_box))
+    dt = time.perf_counter() - t0
+    plot_workspace(ws, args.out)
+    side = str(args.out)[:-4] + ".json"
+    tmp = Path(side + ".tmp")
+    tmp.write_text(json.dumps({
+        "robot": robot.name, "bases": ws.bases.tolist(), "template": ws.template.tolist(),
+        "axes": list(ws.axes), "values": [v.tolist() for v in ws.values],
+        "margin": ws.margin.tolist(), "margin_cdpr": ws.margin_cdpr.tolist()}))
+    tmp.replace(side)
+    print(f"{robot.name}: {ws.margin.size} poses in {dt:.2f} s; MCDPR feasible {int(ws.feasible.sum())}, "
+          f"lost to tipping/sliding {int(ws.lost_to_bases.sum())}; wrote {args.out} and {side}")
+    return 0
