@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from planner.errors import InputError
 from planner.model.robot import Robot
 from planner.statics.frames import platform_frame
 
@@ -38,8 +39,8 @@ def static_wrench(robot: Robot, pose: np.ndarray, payload: float = 0.0,
     platform by its surroundings ([fx, fy, fz, mx, my, mz], N and N m, moments about the
     platform origin). The cables supply minus the sum of all external wrenches.
     """
-    if payload < 0:
-        raise ValueError(f"payload must be >= 0 kg, got {payload}")
+    if not payload >= 0:
+        raise InputError("payload", "", f"must be a number >= 0 kg, got {payload}")
     ext = np.zeros(6) if external is None else np.asarray(external, dtype=float)
     return static_wrench_kernel(robot.platform.model.code, np.asarray(pose, dtype=float),
                                 robot.platform.com, robot.platform.mass + payload,

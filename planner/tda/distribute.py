@@ -120,6 +120,9 @@ def tension_distribution(robot: Robot, config: Configuration, payload: float = 0
     ``base_conditions=False`` gives the classical CDPR distribution (cable limits only).
     """
     s = statics if statics is not None else statics_at(robot, config, with_bases=base_conditions)
+    if base_conditions and s.G.shape[0] != len(robot.constraint_labels):
+        raise ValueError("statics were computed without the base rows (with_bases=False) "
+                         "but base_conditions=True was asked for")
     G, h = (s.G, s.h) if base_conditions else (s.G[: 2 * robot.m], s.h[: 2 * robot.m])
     labels = robot.constraint_labels if base_conditions else robot.constraint_labels[: 2 * robot.m]
     ra = robot.arrays

@@ -31,8 +31,11 @@ def chebyshev_centre(A: np.ndarray, b: np.ndarray, bound: float):
 
 def polytope_centroid(A: np.ndarray, b: np.ndarray, interior: np.ndarray):
     """Vertices (k, r) and volume centroid (r,) of the bounded set ``A lam <= b`` around the
-    strictly interior point ``interior``; the centroid is the vertex mean if Qhull finds the
-    set flat."""
+    strictly interior point ``interior``.
+
+    If Qhull cannot build the hull of the vertices as given (nearly coincident vertices can
+    make it fail with a wide merge), it is retried with joggled input ('QJ', perturbation
+    ~1e-11 relative); :class:`QhullError` propagates only if that fails too."""
     hs = HalfspaceIntersection(np.hstack([A, -b[:, None]]), interior)
     V = hs.intersections
     V = V[np.all(np.isfinite(V), axis=1)]
@@ -40,7 +43,7 @@ def polytope_centroid(A: np.ndarray, b: np.ndarray, interior: np.ndarray):
     try:
         hull = ConvexHull(V)
     except QhullError:
-        return V, V.mean(axis=0)
+        hull = ConvexHull(V, qhull_options="QJ")
     c0 = V[hull.vertices].mean(axis=0)
     simp = V[hull.simplices]  # (f, r, r): facets triangulated
     D = simp - c0
