@@ -1,0 +1,102 @@
+"""Immutable scenario model: a robot in a floor plan with obstacles, a start configuration,
+way-points for the platform, and planning defaults (format in ``docs/formats.md``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from planner.model.config import Configuration
+from planner.model.robot import Robot, ValueEquality
+
+
+@dataclass(frozen=True, eq=False)
+class Box(ValueEquality):
+    """A box obstacle: ``center`` (3,) world frame, full ``size`` (3,) [lx, ly, lz], ``yaw``."""
+
+    name: str
+    center: np.ndarray
+    size: np.ndarray
+    yaw: float = 0.0
+
+    @property
+    def top(self) -> float:
+        return float(self.center[2] + 0.5 * self.size[2])
+
+    def footprint(self) -> np.ndarray:
+        """(4, 2) corners of the floor projection, counter-clockwise."""
+        c, s = np.cos(self.yaw), np.sin(self.yaw)
+        hx, hy = 0.5 * self.size[0], 0.5 * self.size[1]
+        local = np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]])
+        R = np.array([[c, -s], [s, c]])
+        return self.center[:2] + local @ R.T
+
+
+@dataclass(frozen=True, eq=False)
+class Cylinder(ValueEquality):
+    """A vertical cylinder obstacle standing on the floor: ``center`` (2,), ``radius``,
+    ``height``."""
+
+    name: str
+    center: np.ndarray
+    radius: float
+    height: float
+
+    @property
+    def top(self) -> float:
+        return float(self.height)
+
+
+Obstacle = Box | Cylinder
+
+
+@dataclass(frozen=True, eq=False)
+class Waypoint(ValueEquality):
+    """A platform way-point. ``payload`` [kg] is carried from this way-point on (None: keep
+    the previous payload); ``action`` is a free label (``pick``, ``place``); ``bases``
+    (p, 3) pins the base layout there (None: free)."""
+
+    platform: np.ndarray
+    payload: float | None = None
+    action: str | None = None
+    bases: np.ndarray | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class PlanningSettings(ValueEquality):
+    """Planning defaults: ``margin_min`` (least capacity margin accepted), ``rws_box`` (6,)
+    half-widths of the required wrench set around the static weight [N, N m], ``d_min``
+    (least distance between base centres [m]), ``clearance`` (extra distance kept from
+    obstacles [m]), ``time`` (default planning time per segment [s])."""
+
+    margin_min: float = 0.0
+    rws_box: np.ndarray = field(default_factory=lambda: np.zeros(6))
+    d_min: float = 0.0
+    clearance: float = 0.0
+    time: float = 10.0
+
+
+@dataclass(frozen=True, eq=False)
+class Scenario(ValueEquality):
+    """A planning scenario. ``floor`` (2, 2) [[xmin, ymin], [xmax, ymax]] bounds the bases'
+    positions (and the platform's x, y)."""
+
+    name: str
+    robot: Robot
+    floor: np.ndarray
+    obstacles: tuple[Obstacle, ...]
+    start: Configuration
+    waypoints: tuple[Waypoint, ...]
+    planning: PlanningSettings
+    source: str = field(default="<memory>", compare=False)
+
+    def payloads(self) -> list[float]:
+        """Payload [kg] carried on each segment (segment k leads to way-point k): the start
+        carries none; a way-point's payload applies from it on."""
+        out, current = [], 0.0
+        for wp in self.waypoints:
+            out.append(current)
+            if wp.payload is not None:
+                current = wp.payload
+        return out
