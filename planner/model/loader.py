@@ -27,6 +27,11 @@ Vec3 = tuple[Finite, Finite, Finite]
 Pair = tuple[Number, Number]
 
 
+#: collision shapes when a file gives none: a 5 cm sphere for the platform, 6 mm cables
+DEFAULT_PLATFORM_RADIUS = 0.05
+DEFAULT_CABLE_DIAMETER = 0.006
+
+
 class _Spec(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=False)
 
@@ -36,6 +41,14 @@ class PlatformSpec(_Spec):
     mass: Annotated[Finite, Field(gt=0)]
     com: Vec3 = (0.0, 0.0, 0.0)
     inertia: Any = None
+    radius: Annotated[Finite, Field(gt=0)] | None = None
+    size: tuple[Annotated[Finite, Field(gt=0)], Annotated[Finite, Field(gt=0)], Annotated[Finite, Field(gt=0)]] | None = None
+
+    @model_validator(mode="after")
+    def _one_shape(self):
+        if self.radius is not None and self.size is not None:
+            raise ValueError("give at most one collision shape: 'radius' (sphere) or 'size' (box)")
+        return self
 
     @field_validator("inertia")
     @classmethod
@@ -116,6 +129,7 @@ class CableDefaults(_Spec):
     speed: Annotated[Finite, Field(gt=0)] | None = None
     length: Pair | None = None
     drum_radius: Annotated[Finite, Field(gt=0)] | None = None
+    diameter: Annotated[Finite, Field(gt=0)] | None = None
 
 
 class CableSpec(CableDefaults):
@@ -241,7 +255,8 @@ def robot_from_dict(raw: dict, source: str = "<memory>") -> Robot:
         cables.append(Cable(
             name=name, base=base_names.index(c.base), exit=_ro(c.exit), anchor=_ro(c.anchor),
             tension=_ro(tension), speed=float(speed), length=_ro(length),
-            drum_radius=c.drum_radius or dflt.drum_radius))
+            drum_radius=c.drum_radius or dflt.drum_radius,
+            diameter=float(c.diameter or dflt.diameter or DEFAULT_CABLE_DIAMETER)))
     _unique(names, "cables", source, "cable")
 
     model = PLATFORM_MODELS[spec.platform.model]
@@ -254,7 +269,9 @@ def robot_from_dict(raw: dict, source: str = "<memory>") -> Robot:
         I = np.diag(inertia) if np.ndim(inertia) == 1 else np.array(inertia, dtype=float)
         if not np.allclose(I, I.T) or np.any(np.linalg.eigvalsh(0.5 * (I + I.T)) < 0):
             raise InputError(source, "platform.inertia", "must be symmetric positive semi-definite")
-    platform = Platform(model=model, mass=float(spec.platform.mass), com=_ro(spec.platform.com), inertia=_ro(I))
+    shape = (float(spec.platform.radius or DEFAULT_PLATFORM_RADIUS) if spec.platform.size is None else None)
+    platform = Platform(model=model, mass=float(spec.platform.mass), com=_ro(spec.platform.com), inertia=_ro(I),
+                        radius=shape, size=None if spec.platform.size is None else _ro(spec.platform.size))
 
     bases = tuple(Base(
         name=b.name, mass=float(b.mass), com=_ro(b.com), contacts=_ro(b.contacts), friction=float(b.friction),

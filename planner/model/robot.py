@@ -87,12 +87,16 @@ def frozen_array(a) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class Platform(ValueEquality):
-    """The moving platform. ``com`` (3,) in the platform frame, ``inertia`` (3, 3) about the com."""
+    """The moving platform. ``com`` (3,) in the platform frame, ``inertia`` (3, 3) about the com;
+    collision shape a sphere of ``radius`` or a box of full lengths ``size`` (3,), centred on
+    the platform origin."""
 
     model: PlatformModel
     mass: float
     com: np.ndarray
     inertia: np.ndarray
+    radius: float | None = 0.05
+    size: np.ndarray | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -125,7 +129,7 @@ class Cable(ValueEquality):
     """A cable from the exit point ``exit`` (3,) on base ``base`` (index, base frame) to the
     anchor ``anchor`` (3,) on the platform (platform frame). ``tension`` = [min, max] in N,
     ``speed`` = max |dl/dt| in m/s, ``length`` = [min, max] in m, ``drum_radius`` [m] of
-    the winch (optional, gives winch angles)."""
+    the winch (optional, gives winch angles), ``diameter`` [m] for collision checks."""
 
     name: str
     base: int
@@ -135,6 +139,7 @@ class Cable(ValueEquality):
     speed: float
     length: np.ndarray
     drum_radius: float | None = None
+    diameter: float = 0.006
 
 
 class RobotArrays(NamedTuple):
