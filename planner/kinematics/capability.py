@@ -37,12 +37,17 @@ from planner.statics.snapshot import Statics, statics_at
 @dataclass(frozen=True)
 class AxisCapability:
     """``names`` (n,) components; ``positive`` and ``negative`` (n,) the largest extent
-    along +e_k and -e_k from ``origin`` (n,) [component units]."""
+    along +e_k and -e_k from ``origin`` (n,) [component units]; ``positive_binding`` and
+    ``negative_binding`` (n,) the constraint names of the facet that stops each ray (cable
+    limits and base rows for wrenches, joints at a velocity limit for twists; empty when
+    unknown or unbounded)."""
 
     names: tuple[str, ...]
     positive: np.ndarray
     negative: np.ndarray
     origin: np.ndarray
+    positive_binding: tuple[tuple[str, ...], ...] = ()
+    negative_binding: tuple[tuple[str, ...], ...] = ()
 
     @property
     def absolute(self) -> np.ndarray:
@@ -56,34 +61,48 @@ class AxisCapability:
 
 
 def ray_extent(normals: np.ndarray, offsets: np.ndarray, origin: np.ndarray,
-               directions: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+               directions: np.ndarray, tol: float = 1e-9, return_facet: bool = False):
     """Largest ``lam >= 0`` (K,) with ``normals @ (origin + lam d) <= offsets`` for each
     direction d in ``directions`` (K, n): ``inf`` where no row bounds the ray, NaN (all of
-    them) when ``origin`` (n,) violates a row by more than ``tol`` (scaled)."""
+    them) when ``origin`` (n,) violates a row by more than ``tol`` (scaled). With
+    ``return_facet`` also the index (K,) of the row that stops each ray (-1: none)."""
     normals = np.asarray(normals, dtype=float)
     offsets = np.asarray(offsets, dtype=float)
     D = np.atleast_2d(np.asarray(directions, dtype=float))
+    none = np.full(len(D), -1, dtype=np.int64)
     if len(offsets) == 0:
-        return np.full(len(D), np.inf)
+        lam = np.full(len(D), np.inf)
+        return (lam, none) if return_facet else lam
     slack = offsets - normals @ np.asarray(origin, dtype=float)  # (F,)
     scale = max(1.0, float(np.abs(offsets).max()))
     if np.any(slack < -tol * scale):
-        return np.full(len(D), np.nan)
+        lam = np.full(len(D), np.nan)
+        return (lam, none) if return_facet else lam
     slack = np.maximum(slack, 0.0)
     rate = D @ normals.T  # (K, F)
     with np.errstate(divide="ignore", invalid="ignore"):
         lam = np.where(rate > tol, slack[None, :] / rate, np.inf)
-    return lam.min(axis=1)
+    idx = np.argmin(lam, axis=1)
+    out = lam[np.arange(len(D)), idx]
+    if not return_facet:
+        return out
+    return out, np.where(np.isfinite(out), idx, -1)
 
 
 def axis_capability(normals: np.ndarray, offsets: np.ndarray, origin: np.ndarray,
-                    names: tuple[str, ...]) -> AxisCapability:
-    """Extents along +-e_k of every component from ``origin`` in the polytope."""
+                    names: tuple[str, ...], binding=None) -> AxisCapability:
+    """Extents along +-e_k of every component from ``origin`` in the polytope
+    ``normals @ x <= offsets``; ``binding`` (F,) optional constraint names per row."""
     n = len(names)
     I = np.eye(n)
-    pos = ray_extent(normals, offsets, origin, I)
-    neg = ray_extent(normals, offsets, origin, -I)
-    return AxisCapability(tuple(names), pos, neg, np.asarray(origin, dtype=float).copy())
+    pos, fp = ray_extent(normals, offsets, origin, I, return_facet=True)
+    neg, fn = ray_extent(normals, offsets, origin, -I, return_facet=True)
+    if binding is None:
+        bp = bn = ()
+    else:
+        bp = tuple(tuple(binding[f]) if f >= 0 else () for f in fp)
+        bn = tuple(tuple(binding[f]) if f >= 0 else () for f in fn)
+    return AxisCapability(tuple(names), pos, neg, np.asarray(origin, dtype=float).copy(), bp, bn)
 
 
 def wrench_capability(robot: Robot, config: Configuration, payload: float = 0.0,
@@ -100,17 +119,17 @@ def wrench_capability(robot: Robot, config: Configuration, payload: float = 0.0,
     spaces = tension_spaces(robot, s, with_bases)
     if method == "hsm":
         f = aws_facets(s.W, spaces, robot.m)
-        normals, offsets = f.normals, f.offsets
+        normals, offsets, binding = f.normals, f.offsets, f.binding
     elif method == "hull":
         hull = aws_hull(s.W, spaces)
-        normals, offsets = hull.normals, hull.offsets
+        normals, offsets, binding = hull.normals, hull.offsets, None
     else:
         raise ValueError(f"unknown method {method!r} (hsm or hull)")
     w0 = required_wrench_set(robot, config, payload)[0]
     if len(offsets) == 0:  # empty or flat AWS
         nan = np.full(robot.n, np.nan)
         return AxisCapability(robot.platform.model.wrench_names, nan, nan.copy(), w0)
-    return axis_capability(normals, offsets, w0, robot.platform.model.wrench_names)
+    return axis_capability(normals, offsets, w0, robot.platform.model.wrench_names, binding)
 
 
 def twist_capability(robot: Robot, config: Configuration, moving_bases: bool = True,
@@ -118,4 +137,4 @@ def twist_capability(robot: Robot, config: Configuration, moving_bases: bool = T
     """Twist capability along the axes (module docstring) from the exact ATS."""
     model = first_order_model(robot, config, statics, moving_bases)
     ats = available_twist_set(model)
-    return axis_capability(ats.normals, ats.offsets, np.zeros(model.n), model.twist_names)
+    return axis_capability(ats.normals, ats.offsets, np.zeros(model.n), model.twist_names, ats.binding)

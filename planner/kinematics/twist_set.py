@@ -19,13 +19,22 @@ cables of s alone can produce, ignoring the other cables' limits. It calls the A
 region bounded by" these polytopes. How they relate to the exact set (tested in
 ``tests/kinematics``):
 
-    exact ATS  subset of  intersection_s P_s  subset of  union_s P_s,
+    exact ATS  subset of  intersection_s P_s  subset of  union_s P_s.
 
-with ``exact = intersection`` when no base joint moves (fixed bases: then t is feasible iff
-every cable rate ``|A_i t| <= l_i``, and every cable lies in some invertible subset), and
-in general a strict inclusion when base joints move (each P_s may use other base
-velocities). The union contains twists that need some cable beyond its speed limit, so it
-over-states the ATS; use the exact set for feasibility.
+* Equality with the intersection holds whenever, for every base j, the base's joints move
+  its cables like e_j <= n - 1 independent platform twists (B_b,j = A_j T_j, T_j of rank
+  e_j, the ``A_j Ad J_bj`` of thesis Eq. 5.19) and every e_j + 1 of its cables lie in an
+  invertible subset. Proof: t is feasible iff for each base the convex sets
+  ``{w in T_j Q_j : |A_i (t - w)| <= l_i}`` of its cables i intersect; t in every P_s
+  makes every n of them intersect, and by Helly's theorem in R^{e_j} every e_j + 1
+  suffice. A base's planar motion is a rigid motion, so e_j <= 3 < 6 for ``spatial6``,
+  e_j <= 2 < 3 for ``point3`` (only the velocity at the point platform matters) and
+  e_j <= 1 for the planar models with bases on the x axis: the four platform models
+  always satisfy it (fixed bases trivially: e_j = 0).
+* A model whose base joints span n or more twist directions can make the inclusion
+  strict (e.g. n = 1, one joint shared by two cables: exact |t| <= 1, each P_s |t| <= 2).
+* The union contains twists that need some cable beyond its speed limit, so it
+  over-states the ATS: use the exact set (or the intersection) for feasibility.
 
 Units: twist components as in :mod:`planner.kinematics.first_order` (m/s and rad/s mixed).
 """

@@ -3,6 +3,8 @@ programs (twist feasibility, and W t = w with G t <= h for the wrenches)."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from hypothesis import event, given
@@ -13,7 +15,7 @@ from planner.kinematics import (available_twist_set, first_order_model, margin_o
                                 required_twist_set, twist_capability, twist_feasible_lp,
                                 twist_margin, wrench_capability)
 from planner.statics.snapshot import statics_at
-from planner.studies.tda_study import robot_variant
+from planner.model.robot import frozen_array
 
 from conftest import examples, robot_cases
 from kinematics_helpers import MOBILITIES, small_joint_count
@@ -22,7 +24,12 @@ LOW = ("point2", "planar3", "point3")
 
 
 def shipped(name):
-    robot = robot_variant("fastkit", tension=[0.0, 200.0]) if name == "fastkit200" else planner.load_robot(name)
+    if name == "fastkit200":  # the TDA study's tension limits (thesis 3.4.2)
+        fk = planner.load_robot("fastkit")
+        robot = dataclasses.replace(fk, cables=tuple(dataclasses.replace(c, tension=frozen_array([0.0, 200.0]))
+                                                     for c in fk.cables))
+    else:
+        robot = planner.load_robot(name)
     poses = {
         "planar_2base_4cable": ([2.0, 1.4], [[0, 0, 0], [6, 0, np.pi]]),
         "planar_4base_8cable": ([3.0, 1.5, 0.1], [[0, 0, 0], [1.5, 0, 0], [4.5, 0, np.pi], [6, 0, np.pi]]),
