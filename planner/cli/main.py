@@ -37,7 +37,7 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-VALUE_OPTIONS = {"--platform", "--bases", "--wrench", "--payload", "--config", "--out", "--rws-box", "--grid"}
+VALUE_OPTIONS = {"--platform", "--bases", "--wrench", "--payload", "--config", "--out", "--rws-box", "--grid", "--twist", "--twist-box"}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -27,6 +27,10 @@ def register(sub) -> None:
     p.add_argument("--rws-box", metavar="DFX,DFY,DFZ,DMX,DMY,DMZ",
                    help="half-widths of a box around the required wrench [N, N m]; the platform model's components are used")
     p.add_argument("--method", choices=["hsm", "hull"], default="hsm", help="hyperplane shifting (default) or Qhull hull (reference)")
+    p.add_argument("--twist", metavar="V1,V2,...",
+                   help="required platform twist (the platform model's components: linear velocity "
+                   "[m/s] then angular [rad/s]); adds the twist margin nu with the bases moving")
+    p.add_argument("--twist-box", metavar="H1,H2,...", help="half-widths of a box around --twist")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run_margin)
 
@@ -52,6 +56,17 @@ def run_margin(args) -> int:
     robot, config, payload, wrench = configuration_from_args(args)
     rws = required_wrench_set(robot, config, payload, _box(args.rws_box), wrench)
     res = capacity_margin(robot, config, rws, method=args.method)
+    nu = nu_fixed = None
+    if args.twist_box is not None and args.twist is None:
+        raise InputError("--twist-box", "", "needs --twist")
+    if args.twist is not None:
+        from planner.kinematics import required_twist_set, twist_margin
+
+        n = robot.n
+        rts = required_twist_set(parse_numbers(args.twist, "--twist", n),
+                                 None if args.twist_box is None else parse_numbers(args.twist_box, "--twist-box", n))
+        nu = twist_margin(robot, config, rts, moving_bases=True)
+        nu_fixed = twist_margin(robot, config, rts, moving_bases=False)
     if args.json:
         print(json.dumps({
             "robot": robot.name, "margin": res.margin, "margin_cdpr": res.margin_cdpr,
@@ -60,6 +75,9 @@ def run_margin(args) -> int:
             "binding_normal": None if res.normal is None else res.normal.tolist(),
             "wrench_components": list(robot.platform.model.wrench_names),
             "rws_vertices": rws.tolist(), "method": args.method, "payload": payload,
+            "twist_margin": None if nu is None else nu.margin,
+            "twist_margin_fixed_bases": None if nu_fixed is None else nu_fixed.margin,
+            "twist_binding": None if nu is None else list(nu.binding),
         }, indent=2))
         return 0
     inside = "inside" if res.margin > 0 else "NOT inside"
@@ -67,6 +85,9 @@ def run_margin(args) -> int:
     print(f"  capacity margin mu       {res.margin:12.6f}   binding: {', '.join(res.binding) or '-'}")
     print(f"  cable limits only (CDPR) {res.margin_cdpr:12.6f}   binding: {', '.join(res.binding_cdpr) or '-'}")
     print(f"  cost of base stability   {res.margin_cdpr - res.margin:12.6f}")
+    if nu is not None:
+        print(f"  twist margin nu (bases moving) {nu.margin:12.6f}   binding: {', '.join(nu.binding) or '-'}")
+        print(f"  twist margin nu (bases fixed)  {nu_fixed.margin:12.6f}   binding: {', '.join(nu_fixed.binding) or '-'}")
     return 0
 
 
