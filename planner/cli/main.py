@@ -28,11 +28,11 @@ def join_negative_values(argv: list[str], value_options: set[str]) -> list[str]:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from planner.cli import margin_cmd, study_cmd, tda_cmd
+    from planner.cli import margin_cmd, plan_cmd, study_cmd, tda_cmd
 
     parser = argparse.ArgumentParser(prog="mcdpr", description="Planning and analysis of Mobile Cable-Driven Parallel Robots.")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for mod in (tda_cmd, margin_cmd, study_cmd):
+    for mod in (tda_cmd, margin_cmd, study_cmd, plan_cmd):
         mod.register(sub)
     return parser
 

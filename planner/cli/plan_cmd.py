@@ -1,0 +1,135 @@
+"""``mcdpr plan``: plan a scenario way-point by way-point with an OMPL planner; writes
+DIR/path.json, DIR/plan.png (floor plan) and DIR/margin.png (mu along the path)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path as FsPath
+
+import numpy as np
+
+from planner.errors import InputError
+
+
+def register(sub) -> None:
+    from planner.planning.ompl_planner import OBJECTIVES, PLANNERS
+
+    p = sub.add_parser("plan", help="plan a scenario with an OMPL planner",
+                       description="Plan the scenario's way-points in order (each segment from where the last "
+                       "ended) with a sampling-based planner; every state keeps the capacity margin >= "
+                       "margin_min, cable lengths within limits and no collision.")
+    p.add_argument("scenario", help="scenario file (TOML) or a shipped scenario name")
+    p.add_argument("--planner", default="RRTConnect", help=f"one of {', '.join(PLANNERS)} (default RRTConnect)")
+    p.add_argument("--time", type=float, default=None, metavar="S", help="time limit per segment [s] (default: the scenario's)")
+    p.add_argument("--objective", default="length", choices=OBJECTIVES, help="optimization objective (default length)")
+    p.add_argument("--seed", type=int, default=None, metavar="N", help="random seed (default: random, recorded)")
+    p.add_argument("--out", default="results/plan", metavar="DIR", help="output directory (default results/plan)")
+    p.add_argument("--no-figures", action="store_true", help="write path.json only")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from planner.planning.multi_segment import plan_scenario
+    from planner.planning.ompl_planner import planner_class
+    from planner.scenario import load_scenario
+
+    planner_class(args.planner)
+    if args.time is not None and not args.time > 0:
+        raise InputError("--time", "", f"must be > 0 s, got {args.time}")
+    if args.seed is not None and args.seed < 0:
+        raise InputError("--seed", "", f"must be >= 0, got {args.seed}")
+    sc = load_scenario(args.scenario)
+    path = plan_scenario(sc, args.planner, args.time, args.seed, args.objective)
+    out = FsPath(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    path.to_json(out / "path.json")
+    if not getattr(args, "no_figures", False) and path.states:
+        plot_plan(sc, path, out / "plan.png")
+        plot_margin(sc, path, out / "margin.png")
+    if path.ok:
+        mu = path.margins
+        print(f"{sc.name}: {path.planner} seed {path.seed}: {len(sc.waypoints)} segments, {len(path.states)} states "
+              f"in {path.planning_time:.2f} s; min margin {mu.min():.3f} (>= {sc.planning.margin_min:g}); wrote {out}/path.json")
+        return 0
+    print(f"{sc.name}: {path.planner} seed {path.seed}: FAILED after {path.planning_time:.2f} s: {path.reason}; wrote {out}/path.json")
+    return 1
+
+
+def _save(fig, target: FsPath) -> None:
+    tmp = target.with_name(f".{target.stem}.tmp{os.getpid()}.png")
+    fig.savefig(tmp, dpi=110, bbox_inches="tight")
+    os.replace(tmp, target)
+
+
+def plot_plan(sc, path, target) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Circle, Polygon, Rectangle
+
+    from planner.scenario.model import Box
+
+    robot = sc.robot
+    coords = robot.platform.model.pose_coords
+    ix = coords.index("x")
+    iy = coords.index("y") if "y" in coords else None
+    fig, ax = plt.subplots(figsize=(8, 6))
+    (x0, y0), (x1, y1) = sc.floor
+    ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, ls="--", color="0.5"))
+    for o in sc.obstacles:
+        if isinstance(o, Box):
+            ax.add_patch(Polygon(o.footprint(), color="0.6", alpha=0.7))
+            ax.text(o.center[0], o.center[1], o.name, ha="center", va="center", fontsize=7)
+        else:
+            ax.add_patch(Circle(o.center, o.radius, color="0.6", alpha=0.7))
+            ax.text(o.center[0], o.center[1], o.name, ha="center", va="center", fontsize=7)
+    P = np.array([s.platform for s in path.states])
+    B = np.array([s.bases for s in path.states])
+    colors = plt.cm.tab10(np.arange(robot.p) % 10)
+    for j in range(robot.p):
+        ax.plot(B[:, j, 0], B[:, j, 1], "-o", ms=2, color=colors[j], lw=1, label=robot.bases[j].name)
+    py = P[:, iy] if iy is not None else np.zeros(len(P))
+    ax.plot(P[:, ix], py, "k-", lw=2, label="platform")
+    # cables at the start and at each segment's last state (the way-points)
+    ends = [0] + [i for i in range(len(path.states)) if i == len(path.states) - 1
+                  or path.states[i + 1].segment != path.states[i].segment]
+    for i in ends:
+        s = path.states[i]
+        for c in robot.cables:
+            b = s.bases[c.base]
+            ax.plot([b[0], s.platform[ix]], [b[1], s.platform[iy] if iy is not None else 0.0], color="tab:red", lw=0.6, alpha=0.6)
+        for j, b in enumerate(s.bases):
+            r = robot.bases[j].radius or 0.1
+            ax.add_patch(Circle(b[:2], r, fill=False, color=colors[j], lw=0.8))
+    for k, wp in enumerate(sc.waypoints):
+        ax.plot(wp.platform[ix], wp.platform[iy] if iy is not None else 0.0, "k*", ms=10)
+        ax.annotate(f"wp{k + 1}", (wp.platform[ix], wp.platform[iy] if iy is not None else 0.0), fontsize=8,
+                    xytext=(4, 4), textcoords="offset points")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(f"{sc.name}: {path.planner} seed {path.seed} ({path.status})")
+    ax.legend(fontsize=7, loc="best")
+    _save(fig, FsPath(target))
+    plt.close(fig)
+
+
+def plot_margin(sc, path, target) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 3))
+    mu = path.margins
+    ax.plot(np.arange(len(mu)), mu, "-o", ms=3)
+    ax.axhline(sc.planning.margin_min, color="tab:red", ls="--", label="margin_min")
+    for i in range(1, len(path.states)):
+        if path.states[i].segment != path.states[i - 1].segment:
+            ax.axvline(i - 0.5, color="0.7", lw=0.8)
+    ax.set_xlabel("path state")
+    ax.set_ylabel("capacity margin mu")
+    ax.legend(fontsize=8)
+    _save(fig, FsPath(target))
+    plt.close(fig)

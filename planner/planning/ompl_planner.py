@@ -1,0 +1,306 @@
+"""Sampling-based planning of one segment with OMPL.
+
+``plan(problem, planner_name, time, seed, objective)`` -> :class:`Path`.
+
+* State space: :class:`StateSpaceMap` (flat RealVector for MoPICK, compound otherwise).
+* Validity: the segment's :class:`ValidityChecker` (collision, cable lengths, capacity
+  margin >= margin_min with the segment's payload); edges: a ``MotionValidator`` subclass
+  calling ``ValidityChecker.motion`` once per edge (the whole edge sampled in one call).
+* Goal: :class:`WaypointGoal` (platform at the way-point, a pool of valid base layouts).
+* Determinism: ``ompl.util.RNG.setSeed(seed)`` before any OMPL object of the run is made
+  (every sampler and planner RNG then draws its seed from it), the layout search uses
+  ``numpy.random.default_rng(seed)``, and the simplification uses a fixed number of
+  steps (no time budget). Planners that stop at the first exact solution (RRTConnect, RRT,
+  KPIECE, ...) are then deterministic; asymptotically optimal planners run until the time
+  limit, so their result depends on the machine's speed.
+* Simplification: ``reduceVertices`` + ``partialShortcutPath`` + ``collapseCloseVertices``
+  with fixed step counts, then every state and edge of the simplified path is checked
+  again with the checker; if any fails the unsimplified path is kept.
+* Objectives: ``length`` (PathLengthOptimizationObjective), ``margin``
+  (:class:`MarginObjective`: the path integral of mu_ref / mu, low margins cost more),
+  ``both`` (their sum through MultiOptimizationObjective). Only the optimizing planners
+  use it; every planner's path reports its cost under it.
+"""
+
+from __future__ import annotations
+
+import time as _time
+
+import numpy as np
+from ompl import base as ob
+from ompl import geometric as og
+from ompl import util as ou
+
+from planner.errors import InputError
+from planner.planning.goals import NoValidLayout, WaypointGoal, goal_vectors
+from planner.planning.path import Path, PathState
+from planner.planning.problem import PlanningProblem
+from planner.planning.state_space import StateSpaceMap
+from planner.planning.validity import ValidityChecker
+
+PLANNERS = ("PRM", "PRMstar", "RRT", "RRTConnect", "RRTstar", "InformedRRTstar", "SORRTstar", "AORRTC", "BITstar",
+            "FMT", "BFMT", "KPIECE1", "BKPIECE1", "LBKPIECE1")
+#: planners that need an informed sampler (RealVector, SE2, SE3, Dubins or ReedsShepp spaces only)
+INFORMED = ("InformedRRTstar", "SORRTstar", "AORRTC", "BITstar")
+#: planners that need a default projection (only the flat RealVector space has one here)
+PROJECTION = ("KPIECE1", "BKPIECE1", "LBKPIECE1")
+OBJECTIVES = ("length", "margin", "both")
+#: planner range (longest edge) [state-space distance, ~m]: OMPL's default (a fifth of the
+#: space's extent, ~3.5 here) gives long edges that mostly fail; 1.0 made RRTConnect ~30x
+#: faster on mopick_test
+DEFAULT_RANGE = 1.0
+
+ou.setLogLevel(ou.LOG_WARN)
+
+
+class PlannerUnsupported(InputError):
+    """The planner cannot run on this problem's state space."""
+
+    def __init__(self, planner: str, problem: str):
+        super().__init__(f"planner {planner}", "", problem)
+
+
+def planner_class(name: str):
+    if name not in PLANNERS:
+        close = [p for p in PLANNERS if p.lower() == str(name).lower()]
+        hint = f" (did you mean {close[0]}?)" if close else ""
+        raise InputError("--planner", "", f"unknown planner {name!r}{hint}; choose from {', '.join(PLANNERS)}")
+    return getattr(og, name)
+
+
+def check_supported(name: str, smap: StateSpaceMap) -> None:
+    planner_class(name)
+    if smap.is_compound and name in INFORMED:
+        raise PlannerUnsupported(name, f"needs an informed sampler, which OMPL offers only for RealVector, SE2, SE3, "
+                                 f"Dubins and ReedsShepp spaces; this robot's space is a compound space "
+                                 f"({smap.describe()}). Use RRTstar, PRMstar, FMT or BFMT, or hold the base yaws "
+                                 f"(hold_symmetric_yaw) so the space is flat")
+    if smap.is_compound and name in PROJECTION:
+        raise PlannerUnsupported(name, f"needs a default projection, which this compound space has not "
+                                 f"({smap.describe()}); use RRTConnect, RRT or PRM")
+
+
+def seed_ompl(seed: int) -> None:
+    """Seed OMPL's global seed generator (quietly: OMPL logs an error when RNGs already
+    exist, but every RNG of a run is created afterwards, so runs stay deterministic)."""
+    level = ou.getLogLevel()
+    ou.setLogLevel(ou.LOG_NONE)
+    try:
+        ou.RNG.setSeed(int(seed) if int(seed) > 0 else 1)
+    finally:
+        ou.setLogLevel(level)
+
+
+class EdgeValidator(ob.MotionValidator):
+    """One Python call per edge: ``ValidityChecker.motion`` samples the whole edge."""
+
+    def __init__(self, si, smap: StateSpaceMap, checker: ValidityChecker):
+        super().__init__(si)
+        self.smap, self.checker = smap, checker
+        self.edges = 0
+
+    def checkMotion(self, s1, s2) -> bool:
+        self.edges += 1
+        v1, v2 = self.smap.vector(s1), self.smap.vector(s2)
+        if not (self.smap.in_bounds(v2)):
+            return False
+        return self.checker.motion(self.smap.vector_to_config(v1), self.smap.vector_to_config(v2))
+
+
+class MarginObjective(ob.OptimizationObjective):
+    """Path integral of ``mu_ref / max(mu, eps)``: 1 per metre at the reference margin,
+    more where the capacity margin mu is low. ``stateCost`` and ``motionCost`` are Python
+    overrides called from C++ (a StateCostIntegralObjective subclass would be ignored)."""
+
+    def __init__(self, si, smap: StateSpaceMap, checker: ValidityChecker, mu_ref: float):
+        super().__init__(si)
+        self.si_, self.smap, self.checker = si, smap, checker
+        self.mu_ref = max(float(mu_ref), 1e-3)
+        self.eps = 1e-3 * self.mu_ref
+        self.setCostThreshold(ob.Cost(0.0))
+
+    def _c(self, s) -> float:
+        mu = self.checker.margin(self.smap.to_config(s))
+        return self.mu_ref / max(mu, self.eps)
+
+    def stateCost(self, s):
+        return ob.Cost(self._c(s))
+
+    def motionCost(self, s1, s2):
+        return ob.Cost(0.5 * (self._c(s1) + self._c(s2)) * self.si_.distance(s1, s2))
+
+
+def make_objective(kind: str, si, smap, checker, mu_ref: float):
+    if kind not in OBJECTIVES:
+        raise InputError("--objective", "", f"unknown objective {kind!r}; choose from {', '.join(OBJECTIVES)}")
+    length = ob.PathLengthOptimizationObjective(si)
+    if kind == "length":
+        return length, [length]
+    margin = MarginObjective(si, smap, checker, mu_ref)
+    if kind == "margin":
+        return margin, [margin]
+    multi = ob.MultiOptimizationObjective(si)
+    multi.addObjective(length, 1.0)
+    multi.addObjective(margin, 1.0)
+    return multi, [length, margin, multi]
+
+
+def _binding(robot, checker: ValidityChecker, cfg) -> tuple[float, str]:
+    from planner.wrench.capacity_margin import capacity_margin
+
+    mu = checker.margin(cfg)
+    try:
+        res = capacity_margin(robot, cfg, checker.rws(cfg))
+        return mu, ", ".join(res.binding)
+    except Exception as exc:  # noqa: BLE001 - a naming failure must not lose the path
+        return mu, f"? ({type(exc).__name__})"
+
+
+def path_is_valid(checker: ValidityChecker, configs) -> str:
+    """'' when every state and edge passes the checker, else what failed."""
+    for i, c in enumerate(configs):
+        if not checker(c):
+            return f"state {i} invalid ({checker.explain(c).reason})"
+    for i in range(len(configs) - 1):
+        if not checker.motion(configs[i], configs[i + 1]):
+            return f"edge {i}-{i + 1} invalid"
+    return ""
+
+
+def plan(problem: PlanningProblem, *args, **kwargs) -> Path:
+    """Plan one segment (see :func:`_plan` for the arguments). Runs numba kernels on one
+    thread: ``ValidityChecker.motion`` evaluates a handful of samples per batch, and the
+    parallel batch then costs ~20x more in thread hand-off than it saves (measured: 95 us
+    against 2.1 ms per sample on a loaded 2-core machine)."""
+    import numba
+
+    n_threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        return _plan(problem, *args, **kwargs)
+    finally:
+        numba.set_num_threads(n_threads)
+
+
+def _plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float | None = None,
+         seed: int | None = None, objective: str = "length", simplify: bool = True,
+         hold_symmetric_yaw: bool = True, flat: bool = True, range_: float | None = DEFAULT_RANGE,
+         checker: ValidityChecker | None = None, relative: bool = True) -> Path:
+    """Plan one segment; a failure comes back as a Path with ``status='failed'`` and the
+    reason. Unknown planner or objective names and planners that cannot run on the space
+    raise :class:`InputError` (``PlannerUnsupported``)."""
+    sc = problem.scenario
+    robot = sc.robot
+    t_budget = float(sc.planning.time if time is None else time)
+    if not t_budget > 0:
+        raise InputError("--time", "", f"must be > 0 s, got {t_budget}")
+    planner_class(planner_name)
+    if objective not in OBJECTIVES:
+        raise InputError("--objective", "", f"unknown objective {objective!r}; choose from {', '.join(OBJECTIVES)}")
+    if seed is None:
+        seed = int(np.random.SeedSequence().entropy % (2 ** 31 - 1)) + 1
+    seed = int(seed)
+    t_start = _time.perf_counter()
+    seed_ompl(seed + 7919 * problem.segment)
+    rng = np.random.default_rng([seed, problem.segment])
+
+    smap = StateSpaceMap(sc, start=problem.start, hold_symmetric_yaw=hold_symmetric_yaw, flat=flat,
+                         relative=relative)
+    check_supported(planner_name, smap)
+    checker = checker or ValidityChecker(sc, problem.payload, problem.margin_min)
+    base = dict(robot=robot.name, scenario=sc.name, planner=planner_name, seed=seed, objective=objective)
+
+    def failed(reason: str, **extra) -> Path:
+        return Path(planning_time=_time.perf_counter() - t_start, status="failed", reason=reason,
+                    extra={"segment": problem.segment, **extra}, **base)
+
+    start_v = smap.config_to_vector(problem.start)
+    if not smap.in_bounds(start_v):
+        return failed(f"segment to {problem.waypoint_label}: start lies outside the planning bounds")
+    verdict = checker.explain(smap.vector_to_config(start_v))
+    if not verdict.valid:
+        return failed(f"segment to {problem.waypoint_label}: start configuration is invalid ({verdict.reason}: {verdict.detail})")
+    try:
+        pool = goal_vectors(problem, smap, checker, rng)
+    except NoValidLayout as exc:
+        return failed(str(exc))
+    t_goal = _time.perf_counter() - t_start
+
+    ss = og.SimpleSetup(smap.space)
+    si = ss.getSpaceInformation()
+    checks = [0]
+
+    def valid(s) -> bool:
+        checks[0] += 1
+        v = smap.vector(s)
+        return smap.in_bounds(v) and checker(smap.vector_to_config(v))
+
+    ss.setStateValidityChecker(valid)
+    mv = EdgeValidator(si, smap, checker)
+    si.setMotionValidator(mv)
+    obj, objs = make_objective(objective, si, smap, checker, verdict.margin)
+    ss.setOptimizationObjective(obj)
+    st = smap.alloc()
+    smap.set_vector(st, start_v)
+    ss.setStartState(st)
+    goal = WaypointGoal(si, smap, problem.goal.platform, pool)
+    ss.setGoal(goal)
+    pl = planner_class(planner_name)(si)
+    if range_ is not None and hasattr(pl, "setRange"):
+        pl.setRange(float(range_))
+    ss.setPlanner(pl)
+    checks0 = checker.checks
+    remaining = max(t_budget - t_goal, 0.05)
+    try:
+        status = ss.solve(remaining)
+    except RuntimeError as exc:
+        msg = str(exc)
+        if "only supports" in msg or "projection" in msg.lower():
+            raise PlannerUnsupported(planner_name, msg) from None
+        return failed(f"segment to {problem.waypoint_label}: {planner_name} raised: {msg}")
+    t_solve = _time.perf_counter() - t_start - t_goal
+    stats = {"segment": problem.segment, "goal_layouts": len(pool), "layout_search_time": t_goal,
+             "solve_time": t_solve, "state_checks": checks[0], "edges_checked": mv.edges,
+             "full_checks": checker.checks - checks0, "space": smap.describe()}
+    stats["checks_per_second"] = stats["full_checks"] / max(t_solve, 1e-9)
+    if not ss.haveExactSolutionPath():
+        return failed(f"segment to {problem.waypoint_label}: {planner_name} found no path in {t_budget:g} s "
+                      f"({status.asString()})", **stats)
+    path = ss.getSolutionPath()
+    raw = [smap.vector(s) for s in path.getStates()]
+    raw_cfgs = [smap.vector_to_config(v) for v in raw]
+    stats["raw_states"] = len(raw)
+    vectors = raw
+    if simplify and len(raw) > 2:
+        t0 = _time.perf_counter()
+        ps = og.PathSimplifier(si)
+        n = len(raw)
+        ps.reduceVertices(path, 2 * n, n, 0.33)
+        ps.partialShortcutPath(path, 2 * n, n, 0.33, 0.005)
+        ps.reduceVertices(path, 2 * n, n, 0.33)
+        ps.collapseCloseVertices(path, n, n)
+        simp = [smap.vector(s) for s in path.getStates()]
+        problem_found = path_is_valid(checker, [smap.vector_to_config(v) for v in simp])
+        if problem_found:
+            stats["simplification_rejected"] = problem_found
+        else:
+            vectors = simp
+        stats["simplify_time"] = _time.perf_counter() - t0
+    # the goal states come from the pool and the start is exact; pin them anyway
+    cfgs = [smap.vector_to_config(v) for v in vectors]
+    if vectors is raw:
+        bad = path_is_valid(checker, raw_cfgs)
+        if bad:
+            return failed(f"segment to {problem.waypoint_label}: returned path fails re-check: {bad}", **stats)
+    try:
+        for o, name in zip(objs, [objective] if len(objs) == 1 else ["length", "margin", "both"]):
+            stats[f"cost_{name}"] = float(path.cost(o).value()) if vectors is not raw else None
+    except Exception:  # noqa: BLE001 - cost reporting is informative only
+        pass
+    states = []
+    for c in cfgs:
+        mu, binding = _binding(robot, checker, c)
+        states.append(PathState(np.asarray(c.platform), np.asarray(c.bases), mu, binding, problem.segment))
+    stats["length"] = float(sum(np.linalg.norm(vectors[i + 1] - vectors[i]) for i in range(len(vectors) - 1)))
+    return Path(planning_time=_time.perf_counter() - t_start, status="exact", reason="", states=states,
+                extra=stats, **base)

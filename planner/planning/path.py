@@ -1,0 +1,115 @@
+"""The path every planner returns, and path.json.
+
+path.json keys: ``robot``, ``scenario``, ``planner``, ``seed``, ``planning_time`` [s],
+``status`` (``exact`` or ``failed``), ``reason`` (empty on success), ``objective``,
+``states``: a list of ``{platform, bases, margin, binding, segment}`` (``binding`` the
+names of the binding capacity-margin constraints joined by ", "; ``segment`` the 0-based
+way-point index the state's segment leads to), plus ``extra`` (planner statistics).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from pathlib import Path as FsPath
+
+import numpy as np
+
+from planner.errors import InputError
+from planner.model.config import Configuration
+
+
+@dataclass
+class PathState:
+    platform: np.ndarray
+    bases: np.ndarray
+    margin: float
+    binding: str
+    segment: int
+
+    @property
+    def config(self) -> Configuration:
+        return Configuration(np.asarray(self.platform, dtype=float), np.asarray(self.bases, dtype=float))
+
+
+@dataclass
+class Path:
+    robot: str
+    scenario: str
+    planner: str
+    seed: int | None
+    planning_time: float
+    status: str = "exact"
+    reason: str = ""
+    objective: str = "length"
+    states: list[PathState] = field(default_factory=list)
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "exact"
+
+    def configurations(self) -> list[Configuration]:
+        return [s.config for s in self.states]
+
+    @property
+    def margins(self) -> np.ndarray:
+        return np.array([s.margin for s in self.states])
+
+    def to_dict(self) -> dict:
+        return {
+            "robot": self.robot, "scenario": self.scenario, "planner": self.planner, "seed": self.seed,
+            "planning_time": self.planning_time, "status": self.status, "reason": self.reason,
+            "objective": self.objective,
+            "states": [{"platform": np.asarray(s.platform, dtype=float).tolist(),
+                        "bases": np.asarray(s.bases, dtype=float).tolist(),
+                        "margin": float(s.margin), "binding": s.binding, "segment": int(s.segment)}
+                       for s in self.states],
+            "extra": self.extra,
+        }
+
+    def to_json(self, path) -> FsPath:
+        """Write path.json atomically (a temporary file beside it, then os.replace)."""
+        path = FsPath(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.name + f".tmp{os.getpid()}")
+        tmp.write_text(json.dumps(self.to_dict(), indent=1), encoding="utf-8")
+        os.replace(tmp, path)
+        return path
+
+    @staticmethod
+    def from_dict(d: dict, source: str = "path.json") -> "Path":
+        try:
+            states = [PathState(np.array(s["platform"], dtype=float), np.array(s["bases"], dtype=float),
+                                float(s["margin"]), str(s.get("binding", "")), int(s["segment"]))
+                      for s in d["states"]]
+            return Path(robot=d["robot"], scenario=d["scenario"], planner=d["planner"], seed=d.get("seed"),
+                        planning_time=float(d["planning_time"]), status=d.get("status", "exact"),
+                        reason=d.get("reason", ""), objective=d.get("objective", "length"),
+                        states=states, extra=d.get("extra", {}))
+        except (KeyError, TypeError, ValueError) as exc:
+            raise InputError(source, "", f"not a path file: {exc!r}") from None
+
+
+def load_path(path) -> Path:
+    path = FsPath(path)
+    try:
+        d = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError(str(path), "", "file not found") from None
+    except json.JSONDecodeError as exc:
+        raise InputError(str(path), "", f"invalid JSON: {exc}") from None
+    return Path.from_dict(d, str(path))
+
+
+def concatenate(parts: list[Path]) -> list[PathState]:
+    """States of consecutive segment paths, dropping each segment's first state when it
+    repeats the previous segment's last."""
+    out: list[PathState] = []
+    for p in parts:
+        for i, s in enumerate(p.states):
+            if i == 0 and out and np.allclose(out[-1].platform, s.platform) and np.allclose(out[-1].bases, s.bases):
+                continue
+            out.append(s)
+    return out
