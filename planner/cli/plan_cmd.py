@@ -66,24 +66,18 @@ def plot_plan(sc, path, target) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.patches import Circle, Polygon, Rectangle
+    from matplotlib.patches import Circle
 
-    from planner.scenario.model import Box
+    from planner.collision.floor_plan import draw_floor_plan
 
     robot = sc.robot
     coords = robot.platform.model.pose_coords
     ix = coords.index("x")
     iy = coords.index("y") if "y" in coords else None
     fig, ax = plt.subplots(figsize=(8, 6))
-    (x0, y0), (x1, y1) = sc.floor
-    ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, ls="--", color="0.5"))
-    for o in sc.obstacles:
-        if isinstance(o, Box):
-            ax.add_patch(Polygon(o.footprint(), color="0.6", alpha=0.7))
-            ax.text(o.center[0], o.center[1], o.name, ha="center", va="center", fontsize=7)
-        else:
-            ax.add_patch(Circle(o.center, o.radius, color="0.6", alpha=0.7))
-            ax.text(o.center[0], o.center[1], o.name, ha="center", va="center", fontsize=7)
+    radii = [b.radius if b.radius is not None else float(np.max(np.linalg.norm(b.footprint, axis=1)))
+             for b in robot.bases]
+    draw_floor_plan(ax, sc, base_radius=max(radii))  # light grey: obstacles inflated by the base radius
     P = np.array([s.platform for s in path.states])
     B = np.array([s.bases for s in path.states])
     colors = plt.cm.tab10(np.arange(robot.p) % 10)

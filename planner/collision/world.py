@@ -182,6 +182,7 @@ class CollisionWorld:
                     if not (same_anchor or same_exit):
                         self._crossable.add((i, k))
         self._request = fcl.CollisionRequest(num_max_contacts=1, enable_contact=True)
+        self._request_all = fcl.CollisionRequest(num_max_contacts=10000, enable_contact=True)
         # arrays of the compiled broad phase
         self._obstacle_boxes = obstacle_boxes(obstacles, c) if obstacles else np.zeros((0, 6))
         self._base_reach = np.array([b.radius if b.radius is not None else float(np.max(np.linalg.norm(b.footprint, axis=1)))
@@ -225,17 +226,20 @@ class CollisionWorld:
         """Append the contacts between two managers (``other`` None: within ``mgr``).
         Pairs for which ``ignore(id(geom1), id(geom2))`` holds are skipped; the filter runs
         in a Python callback, called by FCL's broad phase for overlapping bounding boxes only."""
+        request = self._request if first_only else self._request_all
         if ignore is None:
-            data = fcl.CollisionData(request=self._request)
+            data = fcl.CollisionData(request=request)
             if other is None:
                 mgr.collide(data, fcl.defaultCollisionCallback)
             else:
                 mgr.collide(other, data, fcl.defaultCollisionCallback)
-            if data.result.is_collision:
-                ct = data.result.contacts[0]
-                found.append(Contact(self._name(ct.o1), self._name(ct.o2)))
+            seen = set()
+            for ct in data.result.contacts:
+                pair = Contact(self._name(ct.o1), self._name(ct.o2))
+                if pair not in seen:
+                    seen.add(pair)
+                    found.append(pair)
             return
-        request = self._request
 
         def callback(o1, o2, _cdata):
             res = fcl.CollisionResult()

@@ -1,0 +1,59 @@
+"""Floor-plan geometry with shapely: obstacle footprints, their inflation by a base's
+radius (plus clearance) as in thesis 6.3, and the free space where a base's centre may
+stand."""
+
+from __future__ import annotations
+
+from shapely.geometry import Point, Polygon, box
+from shapely.geometry.base import BaseGeometry
+from shapely.ops import unary_union
+
+from planner.scenario.model import Box, Cylinder, Obstacle, Scenario
+
+
+def footprint(obstacle: Obstacle) -> Polygon:
+    """The obstacle's projection on the floor."""
+    if isinstance(obstacle, Box):
+        return Polygon(obstacle.footprint())
+    if isinstance(obstacle, Cylinder):
+        return Point(obstacle.center).buffer(obstacle.radius, quad_segs=32)
+    raise TypeError(obstacle)
+
+
+def inflated(obstacle: Obstacle, distance: float) -> BaseGeometry:
+    """The footprint grown by ``distance`` (a circular base's radius plus clearance): a base
+    centre outside it keeps the base body clear of the obstacle."""
+    return footprint(obstacle).buffer(distance, quad_segs=32)
+
+
+def free_space(scenario: Scenario, base_radius: float) -> BaseGeometry:
+    """Where the centre of a circular base of ``base_radius`` may stand: the floor bounds
+    (shrunk by the radius) minus every obstacle inflated by radius plus clearance."""
+    (x0, y0), (x1, y1) = scenario.floor
+    floor = box(x0 + base_radius, y0 + base_radius, x1 - base_radius, y1 - base_radius)
+    d = base_radius + scenario.planning.clearance
+    blocked = unary_union([inflated(o, d) for o in scenario.obstacles]) if scenario.obstacles else Polygon()
+    return floor.difference(blocked)
+
+
+def draw_floor_plan(ax, scenario: Scenario, base_radius: float | None = None) -> None:
+    """Draw the floor bounds, the obstacles and, with ``base_radius``, their inflated
+    regions on a matplotlib axis (x, y in metres)."""
+    from matplotlib.patches import Polygon as Patch
+
+    (x0, y0), (x1, y1) = scenario.floor
+    ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], ls="--", color="0.5", lw=1)
+    for o in scenario.obstacles:
+        if base_radius is not None:
+            for ring in _rings(inflated(o, base_radius + scenario.planning.clearance)):
+                ax.add_patch(Patch(ring, closed=True, color="0.85", zorder=1))
+        ring = list(footprint(o).exterior.coords)
+        ax.add_patch(Patch(ring, closed=True, color="0.55", alpha=0.9, zorder=2))
+        c = footprint(o).centroid
+        ax.annotate(o.name, (c.x, c.y), fontsize=7, ha="center", va="center", zorder=3)
+    ax.set_aspect("equal", adjustable="datalim")
+
+
+def _rings(geom: BaseGeometry):
+    geoms = getattr(geom, "geoms", [geom])
+    return [list(g.exterior.coords) for g in geoms if not g.is_empty]

@@ -1,0 +1,44 @@
+"""Floor-plan geometry: inflated obstacles and free space agree with the 3-D collision world
+for a base standing on the floor."""
+
+from __future__ import annotations
+
+import numpy as np
+from shapely.geometry import Point
+
+from planner.collision import CollisionWorld
+from planner.collision.floor_plan import free_space, inflated
+from planner.model.config import Configuration
+from planner.scenario import load_scenario
+
+
+def test_start_bases_stand_in_free_space():
+    for name in ("mopick_test", "mopick_iterative", "warehouse"):
+        sc = load_scenario(name)
+        free = free_space(sc, sc.robot.bases[0].radius)
+        for x, y, _ in sc.start.bases:
+            assert free.contains(Point(x, y)), (name, x, y)
+
+
+def test_free_space_matches_fcl_for_a_base():
+    """A MoPICK base centre in the inflated footprint of an obstacle collides with it in FCL
+    (same clearance), and outside it does not (away from the boundary)."""
+    sc = load_scenario("mopick_test")
+    r = sc.robot.bases[0].radius
+    world = CollisionWorld(sc.robot, sc.obstacles, sc.planning.clearance, 0.0)
+    zones = [inflated(o, r + sc.planning.clearance) for o in sc.obstacles]
+    rng = np.random.default_rng(3)
+    far = np.array([[-1.2, -1.2, 0], [-1.2, 5.2, 0], [7.2, 5.2, 0]])  # other bases out of the way
+    checked = 0
+    for _ in range(300):
+        x, y = rng.uniform([0, 0], [7, 4.5])
+        d = min(z.exterior.distance(Point(x, y)) for z in zones)
+        if d < 0.01:
+            continue  # too close to the boundary to compare a polygonised circle
+        inside = any(z.contains(Point(x, y)) for z in zones)
+        cfg = Configuration.of(sc.robot, [x, y, 3.0], np.vstack([[x, y, 0.0], far]))
+        contacts = world.contacts(cfg)
+        hit = any(c.a == "base:M1" and c.b.startswith("obstacle:") for c in contacts)
+        assert hit == inside, (x, y, contacts)
+        checked += 1
+    assert checked > 200
