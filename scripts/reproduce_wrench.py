@@ -31,23 +31,6 @@ from planner.wrench.capacity_margin import capacity_margin, required_wrench_set
 from planner.wrench.tension_space import tension_spaces
 from planner.wrench.workspace import plot_workspace, workspace_map
 
-try:  # the compiled batch evaluator, where present
-    from planner.wrench.fast_margin import capacity_margins as _fast
-except ImportError:  # pragma: no cover
-    _fast = None
-
-
-def batch_margins(robot, poses, bases, payload, half_widths):
-    """MCDPR and CDPR margins of a batch of poses (fast path if available)."""
-    if _fast is None:
-        from planner.wrench.workspace import reference_margins
-        return reference_margins(robot, poses, bases, payload, half_widths)
-    rws = np.stack([required_wrench_set(robot, Configuration.of(robot, p, bases), payload, half_widths)
-                    for p in poses])
-    return (_fast(robot, poses, bases, rws, with_bases=True),
-            _fast(robot, poses, bases, rws, with_bases=False))
-
-
 def _save(fig, path: Path) -> None:
     tmp = path.with_name(path.stem + ".tmp" + path.suffix)
     fig.savefig(tmp, dpi=110)
@@ -122,8 +105,7 @@ def planar_wfw(out: Path, n: int) -> list[str]:
     robot = robot_variant("planar_2base_4cable", platform_mass=1.5)
     bases = np.array([[0.0, 0.0, 0.0], [6.0, 0.0, np.pi]])
     t0 = time.perf_counter()
-    ws = workspace_map(robot, bases, [3.0, 1.0], [("x", np.linspace(0.2, 5.8, n)), ("z", np.linspace(0.05, 2.95, n))],
-                       margins=batch_margins)
+    ws = workspace_map(robot, bases, [3.0, 1.0], [("x", np.linspace(0.2, 5.8, n)), ("z", np.linspace(0.05, 2.95, n))])
     dt = time.perf_counter() - t0
     plot_workspace(ws, out / "planar_wfw.png", title=f"{robot.name} (1.5 kg): static workspace; "
                    "grey: lost to tipping/sliding")
@@ -139,7 +121,7 @@ def fastkit_wfw(out: Path, n: int) -> list[str]:
         t0 = time.perf_counter()
         ws = workspace_map(robot, bases, [rho / 2, 0, 1.0, 0, 0, 0],
                            [("x", np.linspace(0.5, rho - 0.5, n)), ("z", np.linspace(0.1, 2.3, n))],
-                           payload=5.0, margins=batch_margins)
+                           payload=5.0)
         dt = time.perf_counter() - t0
         plot_workspace(ws, out / f"fastkit_wfw_{rho:.1f}m.png",
                        title=f"FASTKIT, bases {rho} m apart, 10 kg + 5 kg, 0-200 N: WFW (y = 0, level)\n"

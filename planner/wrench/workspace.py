@@ -62,6 +62,22 @@ def parse_grid(robot: Robot, text: str) -> list[tuple[str, np.ndarray]]:
     return axes
 
 
+def fast_margins(robot: Robot, poses: np.ndarray, bases: np.ndarray, payload: float,
+                 half_widths: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    """Margins (K,) with and without base conditions by the compiled batch evaluator."""
+    from planner.wrench.fast_margin import capacity_margins
+
+    bases = np.asarray(bases, dtype=float)
+    if not np.any(robot.platform.com):  # the RWS does not depend on the pose
+        rws = required_wrench_set(robot, Configuration.of(robot, poses[0], bases), payload, half_widths)
+    else:
+        rws = np.stack([required_wrench_set(robot, Configuration.of(robot, p, bases), payload, half_widths)
+                        for p in poses])
+    poses = np.ascontiguousarray(poses, dtype=float)
+    return (capacity_margins(robot, poses, bases, rws, with_bases=True),
+            capacity_margins(robot, poses, bases, rws, with_bases=False))
+
+
 def reference_margins(robot: Robot, poses: np.ndarray, bases: np.ndarray, payload: float,
                       half_widths: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
     """Margins (K,) with and without base conditions, one reference HSM call per pose."""
@@ -79,9 +95,10 @@ MarginFn = Callable[[Robot, np.ndarray, np.ndarray, float, "np.ndarray | None"],
 
 def workspace_map(robot: Robot, bases, template, grid: list[tuple[str, np.ndarray]],
                   payload: float = 0.0, half_widths: np.ndarray | None = None,
-                  margins: MarginFn = reference_margins) -> WorkspaceMap:
+                  margins: MarginFn = fast_margins) -> WorkspaceMap:
     """Evaluate the margins on the grid. ``template`` is a full platform pose whose grid
-    coordinates are replaced; ``margins`` evaluates a batch of poses."""
+    coordinates are replaced; ``margins`` evaluates a batch of poses (default: the compiled
+    evaluator; :func:`reference_margins` is the slow reference)."""
     coords = robot.platform.model.pose_coords
     cfg = Configuration.of(robot, template, bases)
     (n0, v0), (n1, v1) = grid
