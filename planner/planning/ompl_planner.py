@@ -167,22 +167,7 @@ def path_is_valid(checker: ValidityChecker, configs) -> str:
     return ""
 
 
-def plan(problem: PlanningProblem, *args, **kwargs) -> Path:
-    """Plan one segment (see :func:`_plan` for the arguments). Runs numba kernels on one
-    thread: ``ValidityChecker.motion`` evaluates a handful of samples per batch, and the
-    parallel batch then costs ~20x more in thread hand-off than it saves (measured: 95 us
-    against 2.1 ms per sample on a loaded 2-core machine)."""
-    import numba
-
-    n_threads = numba.get_num_threads()
-    numba.set_num_threads(1)
-    try:
-        return _plan(problem, *args, **kwargs)
-    finally:
-        numba.set_num_threads(n_threads)
-
-
-def _plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float | None = None,
+def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float | None = None,
          seed: int | None = None, objective: str = "length", simplify: bool = True,
          hold_symmetric_yaw: bool = True, flat: bool = True, range_: float | None = DEFAULT_RANGE,
          checker: ValidityChecker | None = None, relative: bool = True) -> Path:

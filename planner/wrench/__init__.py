@@ -3,5 +3,7 @@ by vertices (Qhull) and by facets (generalised hyperplane shifting), and the cap
 """
 
 from planner.wrench.capacity_margin import CapacityMargin, capacity_margin, required_wrench_set
+from planner.wrench.fast_margin import MarginEvaluator, capacity_margin_fast, capacity_margins, evaluator
 
-__all__ = ["CapacityMargin", "capacity_margin", "required_wrench_set"]
+__all__ = ["CapacityMargin", "capacity_margin", "required_wrench_set", "MarginEvaluator",
+           "capacity_margin_fast", "capacity_margins", "evaluator"]

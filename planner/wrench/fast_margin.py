@@ -48,7 +48,15 @@ per evaluation (``ev(pose, bases, rws)`` or ``ev.batch(poses, bases, rws)``, the
 parallel over configurations with ``prange``). :func:`evaluator` caches one evaluator per
 robot object (keyed by ``id`` with a weak reference, so a new robot at a recycled address is
 never confused with a dead one); :func:`capacity_margins` and :func:`capacity_margin_fast`
-are the functional entry points on top of that cache.
+are the functional entry points on top of that cache. The batch uses numba's thread pool
+(``numba.get_num_threads()``, set by ``NUMBA_NUM_THREADS`` or ``numba.set_num_threads``).
+The first use on a machine compiles the kernels (about half a minute for both paths);
+numba caches them on disk, later processes load them in about a second.
+
+Rank decisions (a generator system with a one-dimensional null space) use pivots of
+Gaussian elimination rather than the reference's singular values; near the threshold the
+fast path may keep a plane the reference drops, which, being a supporting plane, cannot
+change an inside margin.
 """
 
 from __future__ import annotations
@@ -67,6 +75,8 @@ from planner.statics.snapshot import statics_kernel
 from planner.tda.interval import feasible_interval
 from planner.tda.polygon import clip_polygon
 
+#: batches smaller than this run on one thread (see MarginEvaluator.batch)
+SMALL_BATCH = 256
 #: rank decisions of the generator systems (the reference uses 1e-9 on singular values;
 #: a looser pivot threshold only admits extra, still valid, supporting planes)
 NULL_PIVOT_TOL = 1e-11
@@ -241,24 +251,28 @@ _CAB_COLS = 9
 
 
 @njit(cache=True, inline="always")
-def _frame(model_code, pose):
-    """Platform origin and rotation as scalars (as planner.statics.frames.platform_frame)."""
+def _frame(model_code, poses, kp):
+    """Platform origin and rotation as scalars (as planner.statics.frames.platform_frame)
+    of the pose ``poses[kp]`` (indexed in place: views of shared arrays cost reference
+    counting in the parallel loop)."""
+    pose0 = poses[kp, 0]
+    pose1 = poses[kp, 1]
     r00, r01, r02 = 1.0, 0.0, 0.0
     r10, r11, r12 = 0.0, 1.0, 0.0
     r20, r21, r22 = 0.0, 0.0, 1.0
     if model_code == 0:
-        px, py, pz = pose[0], 0.0, pose[1]
+        px, py, pz = pose0, 0.0, pose1
     elif model_code == 1:
-        px, py, pz = pose[0], 0.0, pose[1]
-        c, s = math.cos(pose[2]), math.sin(pose[2])
+        px, py, pz = pose0, 0.0, pose1
+        c, s = math.cos(poses[kp, 2]), math.sin(poses[kp, 2])
         r00, r02, r20, r22 = c, s, -s, c
     elif model_code == 2:
-        px, py, pz = pose[0], pose[1], pose[2]
+        px, py, pz = pose0, pose1, poses[kp, 2]
     else:
-        px, py, pz = pose[0], pose[1], pose[2]
-        cr, sr = math.cos(pose[3]), math.sin(pose[3])
-        cp, sp = math.cos(pose[4]), math.sin(pose[4])
-        cy, sy = math.cos(pose[5]), math.sin(pose[5])
+        px, py, pz = pose0, pose1, poses[kp, 2]
+        cr, sr = math.cos(poses[kp, 3]), math.sin(poses[kp, 3])
+        cp, sp = math.cos(poses[kp, 4]), math.sin(poses[kp, 4])
+        cy, sy = math.cos(poses[kp, 5]), math.sin(poses[kp, 5])
         r00 = cy * cp
         r01 = cy * sp * sr - sy * cr
         r02 = cy * sp * cr + sy * sr
@@ -272,19 +286,20 @@ def _frame(model_code, pose):
 
 
 @njit(cache=True, inline="always")
-def _zono_setup(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, pose, bases,
-                cb, sb, W, lo, hi):
-    """Wrench matrix W (n, m) and tension intervals [lo, hi] of every cable at one
-    configuration; False when a tension interval is empty."""
+def _zono_setup(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, poses, kp, bases,
+                kb, cb, sb, W, lo, hi):
+    """Wrench matrix W (n, m) and tension intervals [lo, hi] of every cable at the
+    configuration ``poses[kp]``, ``bases[kb]`` (cos and sin of the base yaws in cb, sb);
+    False when a tension interval is empty."""
     m = cab.shape[0]
     n = wrench_rows.shape[0]
-    px, py, pz, r00, r01, r02, r10, r11, r12, r20, r21, r22 = _frame(model_code, pose)
+    px, py, pz, r00, r01, r02, r10, r11, r12, r20, r21, r22 = _frame(model_code, poses, kp)
     for i in range(m):
         j = cable_base[i]
         c, s = cb[j], sb[j]
         ex, ey, ez = cab[i, _EX], cab[i, _EX + 1], cab[i, _EX + 2]
-        ax = bases[j, 0] + c * ex - s * ey
-        ay = bases[j, 1] + s * ex + c * ey
+        ax = bases[kb, j, 0] + c * ex - s * ey
+        ay = bases[kb, j, 1] + s * ex + c * ey
         az = ez
         qx, qy, qz = cab[i, _AN], cab[i, _AN + 1], cab[i, _AN + 2]
         rx = r00 * qx + r01 * qy + r02 * qz
@@ -377,7 +392,7 @@ def _zono_normal(W, subsets, s, n, e, work, perm, z, M):
 
 
 @njit(cache=True, inline="always")
-def _zono_values(W, lo, hi, e, n, m, rws):
+def _zono_values(W, lo, hi, e, n, m, rws, kr):
     """h(e) - max_x e.x and h(-e) + min_x e.x, and the RWS vertices attaining them."""
     hp = 0.0
     hm = 0.0
@@ -395,10 +410,10 @@ def _zono_values(W, lo, hi, e, n, m, rws):
             hm -= a
     xmax, xmin = -np.inf, np.inf
     imax, imin = 0, 0
-    for x in range(rws.shape[0]):
+    for x in range(rws.shape[1]):
         v = 0.0
         for k in range(n):
-            v += e[k] * rws[x, k]
+            v += e[k] * rws[kr, x, k]
         if v > xmax:
             xmax, imax = v, x
         if v < xmin:
@@ -436,17 +451,18 @@ def _zono_face_is_facet(W, lo, hi, e, n, m, D, work):
 
 
 @njit(cache=True, inline="always")
-def _zono_eval(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subsets, pose,
-               bases, cb, sb, rws, facets_only, W, lo, hi, vals, verts, ework, D, work,
-               perm, z, M, e_out):
-    """Margin at one configuration: (mu, candidate index 2 s + sign, RWS vertex index),
-    the binding unit normal in ``e_out``; candidate -1 when mu = -inf."""
+def _zono_eval(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subsets, poses,
+               kp, bases, kb, cb, sb, rws, kr, facets_only, W, lo, hi, vals, verts, ework, D,
+               work, perm, z, M, e_out):
+    """Margin at the configuration ``poses[kp]``, ``bases[kb]`` for the RWS ``rws[kr]``:
+    (mu, candidate index 2 s + sign, RWS vertex index), the binding unit normal in
+    ``e_out[kp]``; candidate -1 when mu = -inf."""
     n = wrench_rows.shape[0]
     m = cab.shape[0]
     for k in range(n):
-        e_out[k] = np.nan
-    if not _zono_setup(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, pose,
-                       bases, cb, sb, W, lo, hi):
+        e_out[kp, k] = np.nan
+    if not _zono_setup(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, poses, kp,
+                       bases, kb, cb, sb, W, lo, hi):
         return -np.inf, -1, -1
     S = subsets.shape[0]
     best = np.inf
@@ -457,7 +473,7 @@ def _zono_eval(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subset
             vals[2 * s] = np.inf
             vals[2 * s + 1] = np.inf
             continue
-        vp, vm, ip, im = _zono_values(W, lo, hi, ework, n, m, rws)
+        vp, vm, ip, im = _zono_values(W, lo, hi, ework, n, m, rws, kr)
         vals[2 * s] = vp
         vals[2 * s + 1] = vm
         verts[2 * s] = ip
@@ -492,7 +508,7 @@ def _zono_eval(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subset
     _zono_normal(W, subsets, s, n, ework, work, perm, z, M)
     sg = -1.0 if bidx % 2 == 1 else 1.0
     for k in range(n):
-        e_out[k] = sg * ework[k]
+        e_out[kp, k] = sg * ework[k]
     return best, bidx, bvert
 
 
@@ -515,18 +531,28 @@ def _zono_scratch(n, m, S):
 @njit(cache=True)
 def _zono_single(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subsets, pose,
                  bases, rws, facets_only, e_out):
+    """One configuration: pose (n_pose,), bases (p, 3), rws (q, n), normal out (n,)."""
     n = wrench_rows.shape[0]
     m = cab.shape[0]
     p = bases.shape[0]
+    P1 = np.empty((1, pose.shape[0]))
+    P1[0] = pose
+    B1 = np.empty((1, p, 3))
+    B1[0] = bases
+    R1 = np.empty((1, rws.shape[0], rws.shape[1]))
+    R1[0] = rws
+    E1 = np.empty((1, n))
     cb = np.empty(p)
     sb = np.empty(p)
     for j in range(p):
         cb[j] = math.cos(bases[j, 2])
         sb[j] = math.sin(bases[j, 2])
     W, lo, hi, vals, verts, ework, D, work, perm, z, M = _zono_scratch(n, m, subsets.shape[0])
-    return _zono_eval(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subsets, pose,
-                      bases, cb, sb, rws, facets_only, W, lo, hi, vals, verts, ework, D, work,
-                      perm, z, M, e_out)
+    out = _zono_eval(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subsets, P1, 0,
+                     B1, 0, cb, sb, R1, 0, facets_only, W, lo, hi, vals, verts, ework, D, work,
+                     perm, z, M, E1)
+    e_out[:] = E1[0]
+    return out
 
 
 @njit(cache=True, parallel=True)
@@ -546,22 +572,21 @@ def _zono_batch(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subse
         W, lo, hi, vals, verts, ework, D, work, perm, z, M = _zono_scratch(n, m, S)
         cb = np.empty(p)
         sb = np.empty(p)
+        yaw = np.full(p, np.nan)  # cos and sin recomputed only when a base's yaw changes
         shared = bases.shape[0] == 1
-        if shared:
-            for j in range(p):
-                cb[j] = math.cos(bases[0, j, 2])
-                sb[j] = math.sin(bases[0, j, 2])
         for k in range(k0, k1):
             kb = 0 if shared else k
-            if not shared:
-                for j in range(p):
-                    cb[j] = math.cos(bases[k, j, 2])
-                    sb[j] = math.sin(bases[k, j, 2])
+            for j in range(p):
+                y = bases[kb, j, 2]
+                if y != yaw[j]:
+                    yaw[j] = y
+                    cb[j] = math.cos(y)
+                    sb[j] = math.sin(y)
             kr = 0 if rws.shape[0] == 1 else k
             mu, idx, vert = _zono_eval(model_code, wrench_rows, cab, cable_base, rowtab,
-                                       row_cnt, subsets, poses[k], bases[kb], cb, sb, rws[kr],
+                                       row_cnt, subsets, poses, k, bases, kb, cb, sb, rws, kr,
                                        facets_only, W, lo, hi, vals, verts, ework, D, work,
-                                       perm, z, M, out_e[k])
+                                       perm, z, M, out_e)
             out_mu[k] = mu
             out_idx[k] = idx
             out_vert[k] = vert
@@ -582,7 +607,11 @@ def zonotope_intervals(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt
     W = np.empty((n, m))
     lo = np.full(m, np.nan)
     hi = np.full(m, np.nan)
-    ok = _zono_setup(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, pose, bases,
+    P1 = np.empty((1, pose.shape[0]))
+    P1[0] = pose
+    B1 = np.empty((1, p, 3))
+    B1[0] = bases
+    ok = _zono_setup(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, P1, 0, B1, 0,
                      cb, sb, W, lo, hi)
     return ok, W, lo, hi
 
@@ -874,7 +903,14 @@ def _general_eval(ra, with_bases, n, cab_start, cab_idx, extent, brow_start, bro
     vals = np.empty(cap)
     verts = np.empty(cap, dtype=np.int64)
     ncand = 0
-    ncmax = min(nt, m - n + 1)
+    # at most m_j - 1 rows of base j in C (see the module doc)
+    per_base = np.zeros(pb, dtype=np.int64)
+    for t in range(nt):
+        per_base[tbase[t]] += 1
+    ncap = 0
+    for jj in range(pb):
+        ncap += min(per_base[jj], cab_start[jj + 1] - cab_start[jj] - 1)
+    ncmax = min(ncap, m - n + 1)
     Nmax = n + ncmax
     M = np.empty((Nmax, Nmax + 1))
     work = np.empty((Nmax, Nmax + 1))
@@ -1036,9 +1072,12 @@ def _general_batch(ra, with_bases, n, cab_start, cab_idx, extent, brow_start, br
 class FastBinding:
     """Margins with what binds them: ``mu`` (K,), ``normal`` (K, n) the unit outward normal
     of the binding facet (NaN where mu = -inf), ``vertex`` (K,) the index of the binding
-    RWS vertex, ``candidate`` (K,) the candidate index (zonotope path: ``2 s + sign`` with
-    ``s`` the index into :attr:`MarginEvaluator.subsets`, sign 1 for the negated normal;
-    -1 where mu = -inf)."""
+    RWS vertex, ``candidate`` (K,) the index of the binding candidate plane, -1 where
+    mu = -inf. On the zonotope path ``candidate = 2 s + sign``: the facet is parallel to
+    the wrench-matrix columns of the cables ``MarginEvaluator.subsets[s]`` (all other cables
+    at a bound), sign 1 for the negated normal. On the general path it indexes that
+    configuration's own enumeration; name the constraints with
+    :func:`planner.wrench.aws_hrep.face_info` and the normal instead."""
 
     mu: np.ndarray
     normal: np.ndarray
@@ -1050,9 +1089,18 @@ _F64 = np.dtype(np.float64)
 
 
 def _f64(x) -> np.ndarray:
-    if type(x) is np.ndarray and (x.dtype is _F64 or x.dtype == _F64):
+    """A float64 ndarray (writeable: numba compiles read-only arrays, such as a
+    Configuration's, as another type, so they are copied rather than compiled for)."""
+    if type(x) is np.ndarray and (x.dtype is _F64 or x.dtype == _F64) and x.flags.writeable:
         return x
-    return np.asarray(x, dtype=np.float64)
+    x = np.asarray(x, dtype=np.float64)
+    return x if x.flags.writeable else x.copy()
+
+
+def _f64c(x) -> np.ndarray:
+    """A C-contiguous, writeable float64 ndarray."""
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    return x if x.flags.writeable else x.copy()
 
 
 class MarginEvaluator:
@@ -1147,8 +1195,6 @@ class MarginEvaluator:
     def _build_general(self, robot: Robot) -> None:
         ra = robot.arrays
         m, n = self.m, self.n
-        if m > 30:
-            raise ValueError(f"the general fast path supports up to 30 cables, got {m}")
         bases_with = [j for j in range(robot.p) if ra.base_has_cables[j]]
         cab_start = [0]
         cab_idx: list[int] = []
@@ -1164,9 +1210,19 @@ class MarginEvaluator:
             brow_idx += [int(r) for r in np.where(cbase == j)[0]]
             brow_start.append(len(brow_idx))
         pb = len(bases_with)
-        # free-cable subsets of every size, grouped by size, with per-base counts
+        # free-cable subsets of the sizes n - 1 + |C| that can occur (a base's rows in C are
+        # fewer than its cables), grouped by size, with their number of cables per base
+        nc_max = min(m - n + 1, sum(max(0, cab_start[jj + 1] - cab_start[jj] - 1) for jj in range(pb)))
+        if self.with_bases is False:
+            nc_max = 0
+        top = min(m, n - 1 + max(nc_max, 0))
+        total = sum(math.comb(m, k) for k in range(n - 1, top + 1))
+        if total > 1 << 20:
+            raise ValueError(f"{robot.name}: {total} free-cable subsets, too many for the general fast path")
         subs, sizes = [], []
-        for size in range(0, m + 1):
+        for size in range(0, top + 1):
+            if size < n - 1:
+                continue
             for F in itertools.combinations(range(m), size):
                 subs.append(F)
                 sizes.append(size)
@@ -1178,7 +1234,7 @@ class MarginEvaluator:
             for i in F:
                 fcount[f, pos_of[i]] += 1
         fsize = np.array(sizes, dtype=np.int64)
-        foff = np.searchsorted(fsize, np.arange(m + 2)).astype(np.int64)
+        foff = np.searchsorted(fsize, np.arange(m + 2)).astype(np.int64)  # sizes above top: empty
         self._gargs = (int(n), np.array(cab_start, dtype=np.int64), np.array(cab_idx, dtype=np.int64),
                        np.array(extent, dtype=float), np.array(brow_start, dtype=np.int64),
                        np.array(brow_idx, dtype=np.int64), fsub, fsize, fcount, foff)
@@ -1222,14 +1278,14 @@ class MarginEvaluator:
     def batch(self, poses, bases, rws, return_binding: bool = False):
         """Margins (K,) of K configurations (see the class doc for shapes); with
         ``return_binding`` a :class:`FastBinding`."""
-        poses = np.ascontiguousarray(poses, dtype=np.float64)
+        poses = _f64c(poses)
         if poses.ndim == 1:
             poses = poses.reshape(1, -1)
         K = poses.shape[0]
-        bases = np.ascontiguousarray(bases, dtype=np.float64)
+        bases = _f64c(bases)
         if bases.ndim == 2:
             bases = bases[None]
-        rws = np.ascontiguousarray(rws, dtype=np.float64)
+        rws = _f64c(rws)
         if rws.ndim == 1:
             rws = rws[None, None, :]
         elif rws.ndim == 2:
@@ -1244,12 +1300,21 @@ class MarginEvaluator:
         vert = np.empty(K, dtype=np.int64)
         e = np.empty((K, self.n))
         if K:
-            if self.zonotope:
-                nchunk = 8 * numba.get_num_threads()
-                _zono_batch(*self._zargs, poses, bases, rws, self.facets_only, nchunk, mu, idx, vert, e)
-            else:
-                _general_batch(self._ra, self.with_bases, *self._gargs, poses, bases, rws,
-                               self.facets_only, mu, idx, vert, e)
+            # small batches (an edge's few samples) run on one thread: handing a handful of
+            # configurations to the thread pool costs far more than it saves
+            threads = numba.get_num_threads()
+            if K < SMALL_BATCH and threads > 1:
+                numba.set_num_threads(1)
+            try:
+                if self.zonotope:
+                    nchunk = 8 * numba.get_num_threads()
+                    _zono_batch(*self._zargs, poses, bases, rws, self.facets_only, nchunk, mu, idx, vert, e)
+                else:
+                    _general_batch(self._ra, self.with_bases, *self._gargs, poses, bases, rws,
+                                   self.facets_only, mu, idx, vert, e)
+            finally:
+                if numba.get_num_threads() != threads:
+                    numba.set_num_threads(threads)
         if return_binding:
             return FastBinding(mu, e, vert, idx)
         return mu

@@ -170,7 +170,10 @@ def test_binding_normal_names_the_reference_facet(name):
 @examples(25)
 @given(data=st.data())
 def test_random_robots_against_hsm(model, data):
-    case = data.draw(robot_cases(models=(model,), r_values=(0, 1, 2, 3)), label="case")
+    # (spatial6 with r = 3 is left out: with nine cables on one or two bases the reference
+    # enumerates its generator systems in Python for up to minutes per case)
+    r_values = (0, 1, 2) if model == "spatial6" else (0, 1, 2, 3)
+    case = data.draw(robot_cases(models=(model,), r_values=r_values), label="case")
     with_bases = data.draw(st.booleans(), label="with_bases")
     box = data.draw(st.booleans(), label="box")
     robot = case.robot
@@ -331,9 +334,11 @@ def test_rank_deficient_pairs_and_flat_aws():
         else:
             assert mu < 0
     # a rank-deficient pair in a full-dimensional AWS: M1's exit raised and M3's lowered,
-    # the platform on the segment between them (u1 = -u3), M2 and M4 regular
+    # the platform on the segment between them (u1 = -u3), M2 and M4 regular (M2's exit
+    # lowered too, or all four exits and the platform would be coplanar)
     spec = _spec("mopick")
     spec["cables"][0]["exit"] = [0.0, 0.0, 2.0]
+    spec["cables"][1]["exit"] = [0.0, 0.0, 0.9]
     spec["cables"][2]["exit"] = [0.0, 0.0, 0.4]
     robot = robot_from_dict(spec)
     a1, a3 = np.array([1.5, 1.5, 2.0]), np.array([-1.5, -1.5, 0.4])
@@ -342,6 +347,7 @@ def test_rank_deficient_pairs_and_flat_aws():
         cfg = Configuration.of(robot, pose, bases)
         s = statics_at(robot, cfg)
         assert np.linalg.norm(np.cross(s.units[0], s.units[2])) < 1e-12
+        assert abs(np.linalg.det(s.units[[0, 1, 3]])) > 0.05
         for half in (None, [1, 1, 1, 0, 0, 0]):
             rws = required_wrench_set(robot, cfg, 0.0, half)
             for method in ("hsm", "hull"):
@@ -351,14 +357,16 @@ def test_rank_deficient_pairs_and_flat_aws():
                     assert_agree(mu, r, method == "hsm", f"s={s_} {method} bases={with_bases}")
 
 
-def test_statics_kernel_is_the_general_paths_source():
-    """The general path evaluates statics_kernel: moving a base changes W only through it."""
+def test_general_path_uses_statics_kernel_inputs():
+    """The general path runs on statics_kernel's W, G, h: at FASTKIT's nominal
+    configuration, passed as a Configuration's read-only arrays, it gives the reference."""
     robot = planner.load_robot("fastkit")
-    pose, bases = (np.array(x, dtype=float) for x in NOMINAL["fastkit"])
+    cfg = Configuration.of(robot, *NOMINAL["fastkit"])
+    assert not cfg.platform.flags.writeable
     ev = evaluator(robot)
     assert not ev.zonotope
-    _, _, _, _, W, G, h = statics_kernel(robot.arrays, pose, bases, True)
+    _, _, _, _, W, G, h = statics_kernel(robot.arrays, cfg.platform, cfg.bases, True)
     assert W.shape == (6, 8) and G.shape[0] == len(robot.constraint_labels)
-    cfg = Configuration.of(robot, pose, bases)
     rws = required_wrench_set(robot, cfg)
-    assert_agree(ev(pose, bases, rws), capacity_margin(robot, cfg, rws).margin, True, "nominal")
+    assert_agree(ev(cfg.platform, cfg.bases, rws), capacity_margin(robot, cfg, rws).margin, True, "nominal")
+    assert ev.batch(cfg.platform, cfg.bases, rws)[0] == ev(cfg.platform, cfg.bases, rws)
