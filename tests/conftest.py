@@ -430,3 +430,163 @@ def problem_of(case: RobotCase, base_conditions: bool = True):
     s = statics_at(case.robot, case.config, with_bases=base_conditions)
     R = len(s.h) if base_conditions else 2 * case.robot.m
     return s, s.W, reference_wrench(case), s.G[:R], s.h[:R]
+
+
+# ---------------------------------------------------------------------------------------
+# wrench analysis (tests/wrench: tension spaces, AWS, capacity margin, workspace): random
+# cases of a chosen size, vertex enumeration by brute force, Qhull planes and H-rep volumes,
+# all independent of planner.wrench.
+
+
+@st.composite
+def sized_cases(draw, model: str, r_values=(0, 1, 2, 3), p_values=None, friendly=None):
+    """A random :class:`RobotCase` of ``model`` with r from ``r_values`` and p from
+    ``p_values`` (None: the generator's choice; p is clipped to m); ``friendly`` None draws
+    it."""
+    r = draw(st.sampled_from(r_values), label="r")
+    seed = draw(st.integers(0, 2**32 - 100), label="seed")
+    p = None
+    if p_values is not None:
+        p = min(draw(st.sampled_from(p_values), label="p"), N_OF[model] + r)
+    fr = draw(st.booleans(), label="friendly") if friendly is None else friendly
+    return make_case(model, r, seed, p=p, friendly=fr)
+
+
+def reference_wrench_matrix(case: RobotCase) -> np.ndarray:
+    """W (n, m) from the independent cable geometry: columns [u; (b - p) x u], the platform
+    model's rows."""
+    a, b, u, L = reference_geometry(case)
+    pos = platform_position(case.model, case.platform)
+    W6 = np.vstack([u.T, np.cross(b - pos, u).T])
+    return W6[WRENCH_ROWS[case.model]]
+
+
+def unique_points(P: np.ndarray, tol: float) -> np.ndarray:
+    """Merge points closer than ``tol`` (max norm): of every such pair the later one is
+    dropped (unless already dropped), first occurrences kept, order kept."""
+    from scipy.spatial import cKDTree
+
+    P = np.asarray(P, dtype=float)
+    if len(P) <= 1:
+        return P
+    pairs = cKDTree(P).query_pairs(tol, p=np.inf, output_type="ndarray")
+    keep = np.ones(len(P), dtype=bool)
+    for i, j in pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))] if len(pairs) else ():
+        if keep[i]:
+            keep[j] = False
+    return P[keep]
+
+
+def brute_force_vertices(A: np.ndarray, b: np.ndarray, tol: float, cond: float = 1e-9) -> np.ndarray:
+    """Vertices (k, d) of the bounded polytope {x : A x <= b}: solve every d-row subset
+    whose matrix is non-singular (smallest singular value > ``cond`` x largest), keep the
+    solutions that satisfy every row to ``tol`` and merge those closer than ``tol``."""
+    import itertools
+
+    A = np.asarray(A, dtype=float)
+    b = np.asarray(b, dtype=float)
+    R, d = A.shape
+    combos = np.array(list(itertools.combinations(range(R), d)), dtype=np.int64).reshape(-1, d)
+    found = [np.zeros((0, d))]
+    for chunk in np.array_split(combos, max(1, len(combos) // 20000)):
+        if len(chunk) == 0:
+            continue
+        M, rhs = A[chunk], b[chunk]
+        s = np.linalg.svd(M, compute_uv=False)
+        ok = s[:, -1] > cond * np.maximum(s[:, 0], 1e-300)
+        if not ok.any():
+            continue
+        x = np.linalg.solve(M[ok], rhs[ok][..., None])[..., 0]
+        feas = np.all(x @ A.T <= b + tol, axis=1)
+        found.append(x[feas])
+    return unique_points(np.vstack(found), tol)
+
+
+def same_point_sets(P: np.ndarray, Q: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """(points of P farther than ``tol`` from every point of Q, and the other way round)."""
+    P = np.asarray(P, dtype=float)
+    Q = np.asarray(Q, dtype=float)
+    if len(P) == 0 or len(Q) == 0:
+        return P, Q
+    D = np.abs(P[:, None, :] - Q[None, :, :]).max(axis=2)
+    return P[D.min(axis=1) > tol], Q[D.min(axis=0) > tol]
+
+
+def qhull_planes(points: np.ndarray, tol: float = 1e-8, options: str | None = None):
+    """Facet planes of the convex hull of ``points`` straight from scipy's Qhull: unit
+    outward normals (F, n), offsets (F,) with normals @ x <= offsets inside, and the
+    volume. The triangulated simplices of one facet are merged by rounding normals and
+    offsets (relative to the largest) to ``tol`` (a plane split by the rounding stays
+    listed twice, which is harmless for membership tests)."""
+    from scipy.spatial import ConvexHull
+
+    hull = ConvexHull(points, qhull_options=options)
+    E = hull.equations
+    n = points.shape[1]
+    N, d = E[:, :n], -E[:, n]
+    scale = max(1.0, float(np.abs(d).max()))
+    key = np.round(np.hstack([N, d[:, None] / scale]) / tol).astype(np.int64)
+    _, idx = np.unique(key, axis=0, return_index=True)
+    idx = np.sort(idx)
+    return N[idx], d[idx], float(hull.volume)
+
+
+def hrep_vertices(normals: np.ndarray, offsets: np.ndarray) -> np.ndarray | None:
+    """Vertices (k, n) of {x : normals @ x <= offsets} (bounded, full-dimensional) by
+    Qhull's half-space intersection around a Chebyshev centre (HiGHS), with its default
+    options, copies closer than 1e-10 (relative) merged; None where Qhull fails or returns
+    points that violate the planes (degenerate input)."""
+    from scipy.spatial import HalfspaceIntersection, QhullError
+
+    N = np.asarray(normals, dtype=float)
+    d = np.asarray(offsets, dtype=float)
+    n = N.shape[1]
+    c = np.zeros(n + 1)
+    c[-1] = -1.0
+    res = linprog(c, A_ub=np.hstack([N, np.linalg.norm(N, axis=1)[:, None]]), b_ub=d,
+                  bounds=[(None, None)] * n + [(None, None)], method="highs")
+    assert res.status == 0 and res.x[-1] > 0, res.message
+    scale = max(1.0, float(np.abs(d).max()))
+    try:
+        V = HalfspaceIntersection(np.hstack([N, -d[:, None]]), res.x[:n]).intersections
+    except QhullError:
+        return None
+    if not (np.all(np.isfinite(V)) and (V @ N.T - d).max() <= 1e-9 * scale):
+        return None
+    return unique_points(V, 1e-10 * scale)
+
+
+def hrep_support(normals: np.ndarray, offsets: np.ndarray, directions: np.ndarray) -> np.ndarray:
+    """Support function (K,) of {x : normals @ x <= offsets} in each of ``directions``
+    (K, n), one HiGHS LP each."""
+    N = np.asarray(normals, dtype=float)
+    d = np.asarray(offsets, dtype=float)
+    out = np.empty(len(directions))
+    for k, e in enumerate(directions):
+        res = linprog(-np.asarray(e, dtype=float), A_ub=N, b_ub=d,
+                      bounds=[(None, None)] * N.shape[1], method="highs")
+        assert res.status == 0, res.message
+        out[k] = -res.fun
+    return out
+
+
+def hull_volume(points: np.ndarray) -> float | None:
+    """Qhull's volume of the hull of ``points`` with its default options, None where Qhull
+    fails (degenerate input; options that allow wide merges or joggle the input were seen
+    to give volumes off by 1e-3 and 1e-5 relative, so they are not used)."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    try:
+        return float(ConvexHull(points).volume)
+    except QhullError:
+        return None
+
+
+def zonotope_volume(generators: np.ndarray) -> float:
+    """Exact volume of the zonotope sum_i [0, 1] g_i (generators (n, m)): the sum of
+    |det| over every n-subset of the generators."""
+    import itertools
+
+    n, m = generators.shape
+    return float(sum(abs(np.linalg.det(generators[:, list(c)]))
+                     for c in itertools.combinations(range(m), n)))

@@ -27,11 +27,18 @@ def join_negative_values(argv: list[str], value_options: set[str]) -> list[str]:
     return out
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """Usage mistakes are reported in one line (``mcdpr tda: error: ...``), exit status 2."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     from planner.cli import margin_cmd, plan_cmd, study_cmd, tda_cmd
 
-    parser = argparse.ArgumentParser(prog="mcdpr", description="Planning and analysis of Mobile Cable-Driven Parallel Robots.")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    parser = OneLineParser(prog="mcdpr", description="Planning and analysis of Mobile Cable-Driven Parallel Robots.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     for mod in (tda_cmd, margin_cmd, study_cmd, plan_cmd):
         mod.register(sub)
     return parser
@@ -55,3 +62,8 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"mcdpr {args.command}: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # output piped into head and closed: not an error of ours
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0

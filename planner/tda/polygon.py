@@ -16,6 +16,10 @@ def clip_polygon(A: np.ndarray, b: np.ndarray, half_width: float):
     """Vertices (k, 2), counter-clockwise, of ``{lam : A lam <= b}`` within the box
     ``|lam_i| <= half_width``; k = 0 when empty. Also returns the index of the row that
     emptied it (-1 when non-empty).
+
+    A vertex within round-off of a line (``|a.x - b| <= 1e-12 (|b| + |a| half_width)``)
+    counts as on it, so a set without interior (a segment or a point, e.g. a cable whose
+    limits are equal) comes back as its vertices instead of vanishing.
     """
     R = A.shape[0]
     cap = R + 5
@@ -29,15 +33,16 @@ def clip_polygon(A: np.ndarray, b: np.ndarray, half_width: float):
     n = 4
     for k in range(R):
         ax, ay, bk = A[k, 0], A[k, 1], b[k]
+        eps = 1e-12 * (abs(bk) + (abs(ax) + abs(ay)) * hw)
         q = 0
         for i in range(n):
             j = i + 1 if i + 1 < n else 0
             di = ax * P[i, 0] + ay * P[i, 1] - bk
             dj = ax * P[j, 0] + ay * P[j, 1] - bk
-            if di <= 0.0:
+            if di <= eps:
                 Q[q, 0], Q[q, 1] = P[i, 0], P[i, 1]
                 q += 1
-            if (di < 0.0 and dj > 0.0) or (di > 0.0 and dj < 0.0):
+            if (di < -eps and dj > eps) or (di > eps and dj < -eps):
                 s = di / (di - dj)
                 Q[q, 0] = P[i, 0] + s * (P[j, 0] - P[i, 0])
                 Q[q, 1] = P[i, 1] + s * (P[j, 1] - P[i, 1])

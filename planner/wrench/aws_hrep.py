@@ -131,13 +131,20 @@ def aws_facets(W: np.ndarray, spaces: list[TensionPolytope], total_cables: int,
                facets_only: bool = True) -> WrenchFacets:
     """The AWS as ``normals @ w <= offsets`` by the generalised HSM.
 
-    With ``facets_only`` the candidate planes that support a lower-dimensional face are
-    dropped (they never change the margin of an inside point, but would make an outside
+    An empty or flat AWS (no interior) gets no facets. With ``facets_only`` the candidate
+    planes that support a lower-dimensional face are dropped (they never change the margin of an inside point, but would make an outside
     point's margin more negative than its distance-to-facet definition)."""
     E = candidate_normals(W, spaces, total_cables)
+    empty = WrenchFacets(np.zeros((0, W.shape[0])), np.zeros(0), ())
     if any(sp.empty for sp in spaces):
-        return WrenchFacets(np.zeros((0, W.shape[0])), np.zeros(0), ())
+        return empty
     h = support(W, spaces, E)
+    # a flat AWS (zero width along a candidate normal) has no facets: the margin is -inf,
+    # as for the V-representation
+    width = h + support(W, spaces, -E)
+    scale = max(1.0, float(np.abs(h).max(initial=0.0)))
+    if len(E) and width.min() <= 1e-9 * scale:
+        return empty
     keep, binding = [], []
     for k, e in enumerate(E):
         dim, names = face_info(W, spaces, e)

@@ -45,12 +45,22 @@ def aws_hull(W: np.ndarray, spaces: list[TensionPolytope]) -> WrenchHull:
     """The V-representation of the AWS and its facets from Qhull."""
     n = W.shape[0]
     pts = aws_points(W, spaces)
+    flat = WrenchHull(pts, np.zeros((0, n)), np.zeros(0), False, 0.0)
     if len(pts) <= n:
-        return WrenchHull(pts, np.zeros((0, n)), np.zeros(0), False, 0.0)
+        return flat
+    scale = max(1.0, float(np.abs(pts).max()))
+    spread = pts - pts.mean(axis=0)
+    if np.linalg.matrix_rank(spread, tol=1e-9 * scale) < n:
+        return flat
     try:
         hull = ConvexHull(pts)
     except QhullError:
-        return WrenchHull(pts, np.zeros((0, n)), np.zeros(0), False, 0.0)
+        # coincident points (cables on one line, equal limits) can defeat Qhull's default
+        # precision handling: merge near-duplicates and try again
+        key = np.round(pts / (1e-9 * scale)).astype(np.int64)
+        _, idx = np.unique(key, axis=0, return_index=True)
+        hull = ConvexHull(pts[np.sort(idx)])
+        pts = pts[np.sort(idx)]
     E = hull.equations  # (F, n + 1): normal . x + offset <= 0 inside
     normals, offsets = merge_planes(E[:, :n], -E[:, n])
     return WrenchHull(pts, normals, offsets, True, float(hull.volume))

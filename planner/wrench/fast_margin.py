@@ -75,6 +75,9 @@ from planner.statics.snapshot import statics_kernel
 from planner.tda.interval import feasible_interval
 from planner.tda.polygon import clip_polygon
 
+#: an AWS whose width along a candidate normal is below this (relative) is flat: mu = -inf,
+#: as the reference HSM and the V-representation give
+FLAT_TOL = 1e-9
 #: batches smaller than this run on one thread (see MarginEvaluator.batch)
 SMALL_BATCH = 256
 #: rank decisions of the generator systems (the reference uses 1e-9 on singular values;
@@ -473,6 +476,17 @@ def _zono_eval(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subset
             vals[2 * s] = np.inf
             vals[2 * s + 1] = np.inf
             continue
+        # width of the zonotope along e: zero means a flat AWS, which has no facets
+        width = 0.0
+        size = 0.0
+        for i in range(m):
+            c = 0.0
+            for k in range(n):
+                c += W[k, i] * ework[k]
+            width += abs(c) * (hi[i] - lo[i])
+            size += abs(c) * max(abs(lo[i]), abs(hi[i]))
+        if width <= FLAT_TOL * max(1.0, size):
+            return -np.inf, -1, -1
         vp, vm, ip, im = _zono_values(W, lo, hi, ework, n, m, rws, kr)
         vals[2 * s] = vp
         vals[2 * s + 1] = vm
@@ -983,6 +997,8 @@ def _general_eval(ra, with_bases, n, cab_start, cab_idx, extent, brow_start, bro
                                 vmin = s
                         hp += vmax
                         hm -= vmin
+                    if hp + hm <= FLAT_TOL * max(1.0, abs(hp), abs(hm)):
+                        return -np.inf, -1, -1  # zero width along e: a flat AWS has no facets
                     xmax, xmin = -np.inf, np.inf
                     imax, imin = 0, 0
                     for x in range(rws.shape[0]):

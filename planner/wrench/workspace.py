@@ -51,9 +51,13 @@ def parse_grid(robot: Robot, text: str) -> list[tuple[str, np.ndarray]]:
             raise InputError("--grid", name, f"not a coordinate of a {robot.platform.model.name} platform ({', '.join(coords)})")
         bits = rng.split(":")
         try:
+            if len(bits) != 3:
+                raise ValueError
             start, stop, count = float(bits[0]), float(bits[1]), int(bits[2])
-        except (ValueError, IndexError):
+        except ValueError:
             raise InputError("--grid", name, f"expected START:STOP:COUNT, got {rng!r}") from None
+        if not (np.isfinite(start) and np.isfinite(stop)):
+            raise InputError("--grid", name, f"START and STOP must be finite, got {rng!r}")
         if count < 2 or not stop > start:
             raise InputError("--grid", name, f"need STOP > START and COUNT >= 2, got {rng!r}")
         axes.append((name, np.linspace(start, stop, count)))
