@@ -15,6 +15,8 @@ import math
 import numpy as np
 from scipy.spatial import HalfspaceIntersection, QhullError
 
+from planner.tda.polytope import unique_points
+
 RANK_TOL = 1e-10
 #: refuse to enumerate more generator subsets than this (use an LP membership test instead)
 MAX_SUBSETS = 2_000_000
@@ -92,15 +94,6 @@ def hrep_vertices(normals: np.ndarray, offsets: np.ndarray, interior: np.ndarray
     return unique_points(V, tol * max(1.0, float(np.abs(V).max(initial=0.0))))
 
 
-def unique_points(V: np.ndarray, tol: float) -> np.ndarray:
-    """Rows of ``V`` with near-duplicates (max-norm distance <= tol) dropped."""
-    if len(V) <= 1:
-        return V
-    keep = [0]
-    for i in range(1, len(V)):
-        if np.min(np.abs(V[keep] - V[i]).max(axis=1)) > tol:
-            keep.append(i)
-    return V[keep]
 
 
 def facet_mask(normals: np.ndarray, offsets: np.ndarray, vertices: np.ndarray,

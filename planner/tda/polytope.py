@@ -62,3 +62,14 @@ def _unique_rows(V: np.ndarray, tol: float = 1e-9) -> np.ndarray:
     key = np.round(V / (tol * scale)).astype(np.int64)
     _, idx = np.unique(key, axis=0, return_index=True)
     return V[np.sort(idx)]
+
+
+def unique_points(V: np.ndarray, tol: float) -> np.ndarray:
+    """Rows of ``V`` with near-duplicates (max-norm distance <= tol) dropped, first kept."""
+    if len(V) <= 1:
+        return V
+    keep = [0]
+    for i in range(1, len(V)):
+        if np.min(np.abs(V[keep] - V[i]).max(axis=1)) > tol:
+            keep.append(i)
+    return V[keep]

@@ -19,7 +19,7 @@ from planner.model.robot import Robot
 from planner.statics.snapshot import Statics
 from planner.tda.interval import feasible_interval
 from planner.tda.polygon import clip_polygon
-from planner.tda.polytope import chebyshev_centre, polytope_centroid
+from planner.tda.polytope import chebyshev_centre, polytope_centroid, unique_points
 
 
 @dataclass(frozen=True, eq=False)
@@ -88,7 +88,7 @@ def polytope_vertices(A: np.ndarray, b: np.ndarray, extent: float) -> np.ndarray
         return np.array([[lo], [hi]])
     if d == 2:
         V, _ = clip_polygon(np.ascontiguousarray(A), np.ascontiguousarray(b), 2.0 * extent + 1.0)
-        return _unique_points(V, tol)
+        return unique_points(V, tol)
     centre, radius = chebyshev_centre(A, b, 2.0 * extent + 1.0)
     if centre is None or radius < -tol:
         return np.zeros((0, d))
@@ -112,14 +112,4 @@ def _vertices_by_enumeration(A: np.ndarray, b: np.ndarray, tol: float) -> np.nda
             pts.append(x)
     if not pts:
         return np.zeros((0, d))
-    return _unique_points(np.array(pts), tol * 10)
-
-
-def _unique_points(V: np.ndarray, tol: float) -> np.ndarray:
-    if len(V) <= 1:
-        return V
-    keep = [0]
-    for i in range(1, len(V)):
-        if np.min(np.abs(V[keep] - V[i]).max(axis=1)) > tol:
-            keep.append(i)
-    return V[keep]
+    return unique_points(np.array(pts), tol * 10)
