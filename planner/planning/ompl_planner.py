@@ -218,7 +218,8 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
     def valid(s) -> bool:
         checks[0] += 1
         v = smap.vector(s)
-        return smap.in_bounds(v) and checker(smap.vector_to_config(v))
+        cfg = smap.vector_to_config(v)
+        return smap.in_bounds(v, cfg.bases) and checker(cfg)
 
     ss.setStateValidityChecker(valid)
     mv = EdgeValidator(si, smap, checker)

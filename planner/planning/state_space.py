@@ -47,6 +47,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 from ompl import base as ob
 
 from planner.errors import InputError
@@ -99,6 +100,18 @@ def _rail_bounds(origin, direction, floor) -> tuple[float, float]:
         b = (floor[1, k] - origin[k]) / d
         lo, hi = max(lo, min(a, b)), min(hi, max(a, b))
     return float(lo), float(hi)
+
+
+@njit(cache=True)
+def _in_bounds(v, low, high, bases, floor) -> bool:
+    for k in range(v.shape[0]):
+        if v[k] < low[k] - 1e-9 or v[k] > high[k] + 1e-9:
+            return False
+    for j in range(bases.shape[0]):
+        for a in range(2):
+            if bases[j, a] < floor[0, a] - 1e-9 or bases[j, a] > floor[1, a] + 1e-9:
+                return False
+    return True
 
 
 class StateSpaceMap:
@@ -304,14 +317,13 @@ class StateSpaceMap:
             self.from_config(config, s)
         return s
 
-    def in_bounds(self, v) -> bool:
-        """Within the coordinate bounds and, for relative coordinates, every base on the floor."""
-        if not (np.all(v >= self.low - 1e-9) and np.all(v <= self.high + 1e-9)):
-            return False
-        if self.relative:
-            b = self.vector_to_bases(v)[:, :2]
-            return bool(np.all(b >= self.floor[0] - 1e-9) and np.all(b <= self.floor[1] + 1e-9))
-        return True
+    def in_bounds(self, v, bases: np.ndarray | None = None) -> bool:
+        """Within the coordinate bounds and, for relative coordinates, every base on the
+        floor; ``bases`` (p, 3) may pass the layout of ``v`` when it is already known."""
+        if self.relative and bases is None:
+            bases = self.vector_to_bases(v)
+        return _in_bounds(np.asarray(v, dtype=float), self.low, self.high,
+                          bases if self.relative else np.zeros((0, 3)), np.asarray(self.floor, dtype=float))
 
     def platform_in_bounds(self, platform) -> bool:
         p = np.asarray(platform, dtype=float)

@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from planner.collision.world import CollisionWorld
 from planner.model.config import Configuration
@@ -79,9 +80,8 @@ class ValidityChecker:
 
     def __call__(self, config: Configuration) -> bool:
         self.checks += 1
-        _, _, L, _ = cable_geometry(self.robot.arrays, np.ascontiguousarray(config.platform),
-                                    np.ascontiguousarray(config.bases))
-        if np.any(L < self._lmin) or np.any(L > self._lmax):
+        if not lengths_within(self.robot.arrays, np.ascontiguousarray(config.platform),
+                              np.ascontiguousarray(config.bases), self._lmin, self._lmax):
             return False
         if self.margin(config) < self.margin_min:
             return False
@@ -134,8 +134,7 @@ class ValidityChecker:
         for q in range(len(s)):
             cfg = Configuration(poses[q], bases[q])
             self.checks += 1
-            _, _, L, _ = cable_geometry(self.robot.arrays, poses[q], bases[q])
-            if np.any(L < self._lmin) or np.any(L > self._lmax):
+            if not lengths_within(self.robot.arrays, poses[q], bases[q], self._lmin, self._lmax):
                 return False
             mu = margins[q] if margins is not None else self.margin(cfg)
             if mu < self.margin_min:
@@ -143,6 +142,16 @@ class ValidityChecker:
             if self.world.check(cfg) is not None:
                 return False
         return True
+
+
+@njit(cache=True)
+def lengths_within(ra, pose: np.ndarray, bases: np.ndarray, lmin: np.ndarray, lmax: np.ndarray) -> bool:
+    """Whether every cable length at the configuration lies in [lmin, lmax]."""
+    _, _, L, _ = cable_geometry(ra, pose, bases)
+    for i in range(L.shape[0]):
+        if L[i] < lmin[i] or L[i] > lmax[i]:
+            return False
+    return True
 
 
 def _wrap(a):
