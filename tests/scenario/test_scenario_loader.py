@@ -97,7 +97,7 @@ def test_robot_path_is_relative_to_the_scenario(tmp_path):
     (tmp_path / "r" / "bot.toml").write_text((ROBOTS / "mopick.toml").read_text())
     raw = copy.deepcopy(BASE)
     raw["robot"] = "r/bot.toml"
-    import tomli_w  # noqa: F401  (optional writer)
+    import tomli_w
     text = tomli_w.dumps(raw)
     (tmp_path / "s.toml").write_text(text)
     sc = load_scenario(tmp_path / "s.toml")
