@@ -41,6 +41,7 @@ import numpy as np
 import planner
 from planner.model.config import Configuration
 from planner.statics.snapshot import statics_at
+from planner.studies.nominal import HALF_WIDTHS, NOMINAL, sample_configurations
 from planner.wrench import capacity_margin, required_wrench_set
 from planner.wrench.aws_hrep import WrenchFacets, aws_facets
 from planner.wrench.aws_vrep import aws_hull
@@ -50,19 +51,6 @@ from planner.wrench.tension_space import tension_spaces
 
 ROOT = Path(__file__).resolve().parents[1]
 
-NOMINAL = {
-    "mopick": ([0.4, 0.4, 0.4], [[1.5, 1.5, 0.0], [-1.5, 1.5, 0.0], [-1.5, -1.5, 0.0], [1.5, -1.5, 0.0]]),
-    "fastkit": ([1.7, 0.0, 1.2, 0.0, 0.0, 0.0], [[0.0, 0.0, 0.0], [3.4, 0.0, np.pi]]),
-    "planar_2base_4cable": ([3.0, 1.5], [[0.0, 0.0, 0.0], [6.0, 0.0, np.pi]]),
-    "planar_4base_8cable": ([3.0, 1.5, 0.0], [[0.0, 0.0, 0.0], [1.5, 0.0, 0.0], [4.5, 0.0, np.pi],
-                                              [6.0, 0.0, np.pi]]),
-    "spatial_4base_8cable": ([2.0, 1.5, 1.2, 0.0, 0.0, 0.0],
-                             [[0.0, 0.0, 0.6435011087932844], [4.0, 0.0, 2.498091544796509],
-                              [4.0, 3.0, -2.498091544796509], [0.0, 3.0, -0.6435011087932844]]),
-}
-HALF_WIDTHS = {"mopick": [2, 2, 2, 0, 0, 0], "fastkit": [5, 5, 5, 0.5, 0.5, 0.5],
-               "planar_2base_4cable": [20, 0, 20, 0, 0, 0], "planar_4base_8cable": [10, 0, 10, 0, 2, 0],
-               "spatial_4base_8cable": [10, 10, 10, 1, 1, 1]}
 #: (batch K, single-call count, reference subset) per robot
 SIZES = {"mopick": (100_000, 3000, 300), "fastkit": (2000, 1000, 40),
          "planar_2base_4cable": (20_000, 2000, 200), "planar_4base_8cable": (5000, 1000, 60),
@@ -72,34 +60,6 @@ QUICK = {"mopick": (20_000, 1000, 60), "fastkit": (300, 200, 6), "planar_2base_4
 #: the issue's aims
 AIMS = {"mopick": {"batch_per_s": 1_000_000, "single_us": 10.0, "ratio_hull": 50.0},
         "fastkit": {"single_us": 2000.0, "ratio_hull": 50.0}}
-
-
-def sample_configurations(name: str, K: int, rng: np.random.Generator):
-    """Platform poses (K, n_pose) in a box between the bases and jittered bases (K, p, 3)."""
-    pl, bs = NOMINAL[name]
-    B = np.repeat(np.array(bs, dtype=float)[None], K, axis=0)
-    if name == "mopick":
-        B[:, :, :2] += rng.uniform(-0.3, 0.3, (K, 4, 2))
-        B[:, :, 2] = rng.uniform(-np.pi, np.pi, (K, 4))
-        P = np.c_[rng.uniform(-1.2, 1.2, (K, 2)), rng.uniform(0.1, 1.3, K)]
-    elif name == "fastkit":
-        B[:, 1, 0] = rng.uniform(2.2, 4.0, K)
-        B[:, :, 1] += rng.uniform(-0.1, 0.1, (K, 2))
-        B[:, :, 2] += rng.uniform(-0.05, 0.05, (K, 2))
-        P = np.c_[rng.uniform(0.6, B[:, 1, 0] - 0.6), rng.uniform(-0.25, 0.25, K),
-                  rng.uniform(0.2, 2.3, K), rng.uniform(-0.3, 0.3, (K, 3))]
-    elif name == "planar_2base_4cable":
-        B[:, :, 0] += rng.uniform(-0.5, 0.5, (K, 2))
-        P = np.c_[rng.uniform(0.8, 5.2, K), rng.uniform(0.2, 3.2, K)]
-    elif name == "planar_4base_8cable":
-        B[:, :, 0] += rng.uniform(-0.2, 0.2, (K, 4))
-        P = np.c_[rng.uniform(2.0, 4.0, K), rng.uniform(0.6, 2.8, K), rng.uniform(-0.7, 0.7, K)]
-    else:
-        B[:, :, :2] += rng.uniform(-0.2, 0.2, (K, 4, 2))
-        B[:, :, 2] += rng.uniform(-0.1, 0.1, (K, 4))
-        P = np.c_[rng.uniform(0.6, 3.4, K), rng.uniform(0.4, 2.6, K), rng.uniform(0.3, 2.3, K),
-                  rng.uniform(-0.35, 0.35, (K, 3))]
-    return P, B
 
 
 def rws_of(robot, P, B, kind: str, name: str) -> np.ndarray:

@@ -84,8 +84,6 @@ def main(argv=None) -> int:
     ap.add_argument("--scenarios", default=",".join(SCENARIOS))
     args = ap.parse_args(argv)
     from planner.planning.multi_segment import plan_scenario
-    from planner.planning.ompl_planner import path_is_valid
-    from planner.planning.validity import ValidityChecker
     from planner.scenario import load_scenario
 
     out = Path(args.out)

@@ -95,17 +95,6 @@ def _prism(polygon: np.ndarray, height: float) -> fcl.BVHModel:
     return m
 
 
-def _inflate(polygon: np.ndarray, d: float) -> np.ndarray:
-    """Offset a convex CCW polygon outwards by d along its vertex bisectors (conservative)."""
-    if d <= 0:
-        return polygon
-    from shapely.geometry import Polygon
-
-    ring = np.asarray(Polygon(polygon).buffer(d, join_style=2).exterior.coords)[:-1]
-    area = 0.5 * np.sum(ring[:, 0] * np.roll(ring[:, 1], -1) - np.roll(ring[:, 0], -1) * ring[:, 1])
-    return ring if area > 0 else ring[::-1]
-
-
 class CollisionWorld:
     """The collision scene of one robot among fixed obstacles.
 

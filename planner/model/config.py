@@ -6,7 +6,6 @@ Platform pose coordinates by model: ``point2`` [x, z]; ``planar3`` [x, z, theta_
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -78,18 +77,10 @@ def _is_float(s: str) -> bool:
 def read_config_file(path: str | Path) -> dict:
     """Read a configuration file (TOML or JSON) holding ``platform``, ``bases`` and
     optionally ``payload`` and ``wrench``."""
-    from planner.model.loader import read_toml
+    from planner.model.loader import read_json, read_toml
 
     path = Path(path)
-    if path.suffix.lower() == ".json":
-        try:
-            data = json.loads(path.read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise InputError(str(path), "", "file not found") from None
-        except json.JSONDecodeError as exc:
-            raise InputError(str(path), "", f"invalid JSON: {exc}") from None
-    else:
-        data = read_toml(path)
+    data = read_json(path) if path.suffix.lower() == ".json" else read_toml(path)
     if not isinstance(data, dict):
         raise InputError(str(path), "", "expected an object with 'platform' and 'bases'")
     unknown = set(data) - {"platform", "bases", "payload", "wrench"}

@@ -6,6 +6,7 @@ Every problem is reported as :class:`planner.errors.InputError` naming the file,
 
 from __future__ import annotations
 
+import json
 import math
 import tomllib
 from pathlib import Path
@@ -305,6 +306,17 @@ def read_toml(path: str | Path) -> dict:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError(str(path), "", f"invalid TOML: {exc}") from None
+
+
+def read_json(path: str | Path):
+    """Parse a JSON file; a missing file or bad syntax becomes :class:`InputError`."""
+    path = Path(path)
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError(str(path), "", "file not found") from None
+    except json.JSONDecodeError as exc:
+        raise InputError(str(path), "", f"invalid JSON: {exc}") from None
 
 
 def load_robot(path: str | Path) -> Robot:

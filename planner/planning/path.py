@@ -17,6 +17,7 @@ from pathlib import Path as FsPath
 import numpy as np
 
 from planner.errors import InputError
+from planner.model.loader import read_json
 from planner.model.config import Configuration
 
 
@@ -94,13 +95,7 @@ class Path:
 
 def load_path(path) -> Path:
     path = FsPath(path)
-    try:
-        d = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(str(path), "", "file not found") from None
-    except json.JSONDecodeError as exc:
-        raise InputError(str(path), "", f"invalid JSON: {exc}") from None
-    return Path.from_dict(d, str(path))
+    return Path.from_dict(read_json(path), str(path))
 
 
 def concatenate(parts: list[Path]) -> list[PathState]:
