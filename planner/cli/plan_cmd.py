@@ -12,15 +12,21 @@ from planner.errors import InputError
 
 
 def register(sub) -> None:
-    from planner.planning.ompl_planner import OBJECTIVES, PLANNERS
+    from planner.planning.multi_segment import planner_names
+    from planner.planning.ompl_planner import OBJECTIVES
 
-    p = sub.add_parser("plan", help="plan a scenario with an OMPL planner",
-                       description="Plan the scenario's way-points in order (each segment from where the last "
-                       "ended) with a sampling-based planner; every state keeps the capacity margin >= "
-                       "margin_min, cable lengths within limits and no collision.")
+    PLANNERS = planner_names()
+    p = sub.add_parser("plan", help="plan a scenario (OMPL, iterative, transcription or hybrid planner)",
+                       description="Plan the scenario's way-points in order with any planner: an OMPL planner "
+                       "(segment by segment, each from where the last ended), the thesis' iterative planner, "
+                       "the CasADi direct transcription, or the hybrid (an OMPL path as the transcription's "
+                       "initial guess); every state keeps the capacity margin >= margin_min, cable lengths "
+                       "within limits and no collision.")
     p.add_argument("scenario", help="scenario file (TOML) or a shipped scenario name")
     p.add_argument("--planner", default="RRTConnect", help=f"one of {', '.join(PLANNERS)} (default RRTConnect)")
-    p.add_argument("--time", type=float, default=None, metavar="S", help="time limit per segment [s] (default: the scenario's)")
+    p.add_argument("--time", type=float, default=None, metavar="S",
+                   help="time limit [s]: per segment for OMPL planners (default: the scenario's), the whole run "
+                   "for iterative, IPOPT's for transcription")
     p.add_argument("--objective", default="length", choices=OBJECTIVES, help="optimization objective (default length)")
     p.add_argument("--seed", type=int, default=None, metavar="N", help="random seed (default: random, recorded)")
     p.add_argument("--out", default="results/plan", metavar="DIR", help="output directory (default results/plan)")
@@ -29,11 +35,10 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from planner.planning.multi_segment import plan_scenario
-    from planner.planning.ompl_planner import planner_class
+    from planner.planning.multi_segment import check_planner_name, plan_scenario
     from planner.scenario import load_scenario
 
-    planner_class(args.planner)
+    check_planner_name(args.planner)
     if args.time is not None and not args.time > 0:
         raise InputError("--time", "", f"must be > 0 s, got {args.time}")
     if args.seed is not None and args.seed < 0:
@@ -48,7 +53,7 @@ def run(args) -> int:
         plot_margin(sc, path, out / "margin.png")
     if path.ok:
         mu = path.margins
-        print(f"{sc.name}: {path.planner} seed {path.seed}: {len(sc.waypoints)} segments, {len(path.states)} states "
+        print(f"{sc.name}: {path.planner} seed {path.seed}: {len(sc.waypoints)} way-points, {len(path.states)} states "
               f"in {path.planning_time:.2f} s; min margin {mu.min():.3f} (>= {sc.planning.margin_min:g}); wrote {out}/path.json")
         return 0
     print(f"{sc.name}: {path.planner} seed {path.seed}: FAILED after {path.planning_time:.2f} s: {path.reason}; wrote {out}/path.json")

@@ -29,7 +29,7 @@ from planner.model.robot import Robot
 from planner.scenario.model import Box, Cylinder, Obstacle
 from planner.statics.frames import platform_frame
 from planner.statics.geometry import cable_geometry
-from planner.collision.broad_phase import may_collide, obstacle_boxes
+from planner.collision.broad_phase import may_collide, obstacle_boxes, obstacle_shapes
 
 #: length [m] cut from each end of a cable capsule, see the module docstring
 END_TRIM = 0.02
@@ -174,9 +174,13 @@ class CollisionWorld:
         self._request_all = fcl.CollisionRequest(num_max_contacts=10000, enable_contact=True)
         # arrays of the compiled broad phase
         self._obstacle_boxes = obstacle_boxes(obstacles, c) if obstacles else np.zeros((0, 6))
+        self._obstacle_shapes = obstacle_shapes(obstacles, c) if obstacles else np.zeros((0, 9))
         self._base_reach = np.array([b.radius if b.radius is not None else float(np.max(np.linalg.norm(b.footprint, axis=1)))
                                      for b in robot.bases])
         self._base_height = np.array([b.height for b in robot.bases])
+        self._base_exact = np.array([b.radius is not None for b in robot.bases], dtype=np.bool_)
+        self._platform_exact = pl.size is None
+        self._obstacle_names = [f"obstacle:{o.name}" for o in obstacles]
         self._platform_reach = float(pl.radius) if pl.size is None else 0.5 * float(np.linalg.norm(pl.size))
         self._cable_r = np.array([0.5 * cb.diameter for cb in robot.cables])
         self._crossable_matrix = np.zeros((robot.m, robot.m), dtype=np.bool_)
@@ -283,17 +287,25 @@ class CollisionWorld:
     def check(self, config: Configuration) -> Contact | None:
         """The first contact at ``config``, or None when it is collision-free.
 
-        The compiled broad phase answers first; FCL's narrow phase runs only where some
-        bounding boxes overlap."""
+        The compiled broad phase answers first (see :mod:`planner.collision.broad_phase`);
+        FCL's narrow phase runs only where a bounding shape meets something."""
         status, j, k = may_collide(
             self.robot.arrays, np.ascontiguousarray(config.platform, dtype=float),
             np.ascontiguousarray(config.bases, dtype=float), self._base_reach, self._base_height,
-            self._platform_reach, self._cable_r, END_TRIM, self._anchor_trim, self._crossable_matrix,
-            self._obstacle_boxes, self.d_min)
+            self._base_exact, self._platform_reach, self._platform_exact, self._cable_r, END_TRIM,
+            self._anchor_trim, self._crossable_matrix, self._obstacle_boxes, self._obstacle_shapes, self.d_min)
+        return self.resolve(config, status, j, k)
+
+    def resolve(self, config: Configuration, status: int, j: int, k: int) -> Contact | None:
+        """The contact for a broad-phase answer ``(status, j, k)`` at ``config`` (FCL decides
+        status 2)."""
         if status == 0:
             return None
         if status == 1:
-            names = [b.name for b in self.robot.bases]
-            return Contact(f"base:{names[j]}", f"base:{names[k]}", "d_min")
+            return Contact(f"base:{self.robot.bases[j].name}", f"base:{self.robot.bases[k].name}", "d_min")
+        if status in (3, 4):
+            def part(i):
+                return "platform" if i == self.robot.p else f"base:{self.robot.bases[i].name}"
+            return Contact(part(j), self._obstacle_names[k] if status == 3 else part(k))
         c = self.contacts(config, first_only=True)
         return c[0] if c else None

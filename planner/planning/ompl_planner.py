@@ -4,7 +4,8 @@
 
 * State space: :class:`StateSpaceMap` (flat RealVector for MoPICK, compound otherwise).
 * Validity: the segment's :class:`ValidityChecker` (collision, cable lengths, capacity
-  margin >= margin_min with the segment's payload); edges: a ``MotionValidator`` subclass
+  margin >= margin_min with the segment's payload), states checked through
+  :class:`CompiledCheck` (one compiled call per state); edges: a ``MotionValidator`` subclass
   calling ``ValidityChecker.motion`` once per edge (the whole edge sampled in one call).
 * Goal: :class:`WaypointGoal` (platform at the way-point, a pool of valid base layouts).
 * Determinism: ``ompl.util.RNG.setSeed(seed)`` before any OMPL object of the run is made
@@ -24,6 +25,7 @@
 
 from __future__ import annotations
 
+import threading
 import time as _time
 
 import numpy as np
@@ -32,6 +34,7 @@ from ompl import geometric as og
 from ompl import util as ou
 
 from planner.errors import InputError
+from planner.planning.compiled_check import CompiledCheck
 from planner.planning.goals import NoValidLayout, WaypointGoal, goal_vectors
 from planner.planning.path import Path, PathState
 from planner.planning.problem import PlanningProblem
@@ -91,15 +94,56 @@ def seed_ompl(seed: int) -> None:
         ou.setLogLevel(level)
 
 
-class EdgeValidator(ob.MotionValidator):
-    """One Python call per edge: ``ValidityChecker.motion`` samples the whole edge."""
+#: planners whose solve() runs a second C++ thread that calls back into Python (PRM's
+#: solution checker adds goal milestones and connects them): see :func:`threaded_termination`
+THREADED = ("PRM", "PRMstar")
 
-    def __init__(self, si, smap: StateSpaceMap, checker: ValidityChecker):
+
+def threaded_termination(budget: float) -> ob.PlannerTerminationCondition:
+    """A termination condition (``budget`` [s]) that lets PRM's solution thread finish.
+
+    OMPL 2's bindings hold the GIL through ``solve``. PRM's solution-checking thread
+    needs it for every Python callback and gets it whenever the planning thread runs
+    Python code, but once time is up the planning thread joins that thread inside C++,
+    still holding the GIL: if the solution thread is waiting for it at that moment, both
+    wait forever. Here the planning thread, on seeing the time up, first sleeps (releasing
+    the GIL) until the solution thread has seen it too, then returns True; the solution
+    thread leaves its loop without calling Python again, so the join returns."""
+    main = threading.get_ident()
+    t_end = _time.perf_counter() + float(budget)
+    seen = [False]
+
+    def done() -> bool:
+        if _time.perf_counter() < t_end:
+            return False
+        if threading.get_ident() != main:
+            seen[0] = True
+            return True
+        wait_end = _time.perf_counter() + 1.0  # the solution thread may have ended on its own
+        while not seen[0] and _time.perf_counter() < wait_end:
+            _time.sleep(0.0005)
+        return True
+
+    return ob.PlannerTerminationCondition(done)
+
+
+class EdgeValidator(ob.MotionValidator):
+    """One Python call per edge: ``ValidityChecker.motion`` samples the whole edge.
+    ``lock`` (a ``threading.Lock`` or None) serialises calls from planners that check
+    from two threads (the collision world moves shared FCL objects)."""
+
+    def __init__(self, si, smap: StateSpaceMap, checker: ValidityChecker, lock=None):
         super().__init__(si)
-        self.smap, self.checker = smap, checker
+        self.smap, self.checker, self.lock = smap, checker, lock
         self.edges = 0
 
     def checkMotion(self, s1, s2) -> bool:
+        if self.lock is not None:
+            with self.lock:
+                return self._check(s1, s2)
+        return self._check(s1, s2)
+
+    def _check(self, s1, s2) -> bool:
         self.edges += 1
         v1, v2 = self.smap.vector(s1), self.smap.vector(s2)
         if not (self.smap.in_bounds(v2)):
@@ -182,6 +226,11 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
     planner_class(planner_name)
     if objective not in OBJECTIVES:
         raise InputError("--objective", "", f"unknown objective {objective!r}; choose from {', '.join(OBJECTIVES)}")
+    if planner_name in THREADED and objective != "length":
+        raise PlannerUnsupported(planner_name, f"the {objective!r} objective is evaluated in Python, and {planner_name} "
+                                 "evaluates costs in a second thread while holding its roadmap lock, which deadlocks "
+                                 "with OMPL 2's Python bindings; use objective 'length', or RRTstar / FMT / BITstar "
+                                 "for the margin objective")
     if seed is None:
         seed = int(np.random.SeedSequence().entropy % (2 ** 31 - 1)) + 1
     seed = int(seed)
@@ -214,22 +263,35 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
     ss = og.SimpleSetup(smap.space)
     si = ss.getSpaceInformation()
     checks = [0]
+    compiled = CompiledCheck(smap, checker)
+    lock = threading.Lock() if planner_name in THREADED else None
 
     def valid(s) -> bool:
         checks[0] += 1
-        v = smap.vector(s)
-        cfg = smap.vector_to_config(v)
-        return smap.in_bounds(v, cfg.bases) and checker(cfg)
+        return compiled.vector(smap.vector(s))
 
-    ss.setStateValidityChecker(valid)
-    mv = EdgeValidator(si, smap, checker)
+    def valid_locked(s) -> bool:
+        with lock:
+            return valid(s)
+
+    ss.setStateValidityChecker(valid if lock is None else valid_locked)
+    mv = EdgeValidator(si, smap, checker, lock)
     si.setMotionValidator(mv)
     obj, objs = make_objective(objective, si, smap, checker, verdict.margin)
     ss.setOptimizationObjective(obj)
     st = smap.alloc()
     smap.set_vector(st, start_v)
     ss.setStartState(st)
-    goal = WaypointGoal(si, smap, problem.goal.platform, pool)
+    if planner_name in THREADED:
+        # PRM's solution thread must not call Python while it holds PRM's graph mutex:
+        # a C++ goal (one layout of the pool) keeps its goal handling in C++
+        goal = ob.GoalState(si)
+        gs = smap.alloc()
+        smap.set_vector(gs, pool[0])
+        goal.setState(gs)
+        goal.setThreshold(1e-9)
+    else:
+        goal = WaypointGoal(si, smap, problem.goal.platform, pool)
     ss.setGoal(goal)
     pl = planner_class(planner_name)(si)
     if range_ is not None and hasattr(pl, "setRange"):
@@ -238,7 +300,7 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
     checks0 = checker.checks
     remaining = max(t_budget - t_goal, 0.05)
     try:
-        status = ss.solve(remaining)
+        status = ss.solve(threaded_termination(remaining) if planner_name in THREADED else remaining)
     except RuntimeError as exc:
         msg = str(exc)
         if "only supports" in msg or "projection" in msg.lower():

@@ -102,8 +102,13 @@ def _rail_bounds(origin, direction, floor) -> tuple[float, float]:
     return float(lo), float(hi)
 
 
+#: block kind codes of the compiled helpers
+KIND_CODE = {SE2: 0, XY: 1, RAIL: 2, FIXED: 3}
+
+
 @njit(cache=True)
-def _in_bounds(v, low, high, bases, floor) -> bool:
+def in_bounds_kernel(v, low, high, bases, floor) -> bool:
+    """Whether ``v`` lies within [low, high] and every base of ``bases`` (k, 3) on the floor."""
     for k in range(v.shape[0]):
         if v[k] < low[k] - 1e-9 or v[k] > high[k] + 1e-9:
             return False
@@ -112,6 +117,33 @@ def _in_bounds(v, low, high, bases, floor) -> bool:
             if bases[j, a] < floor[0, a] - 1e-9 or bases[j, a] > floor[1, a] + 1e-9:
                 return False
     return True
+
+
+@njit(cache=True)
+def bases_of_vector(v, relative, ix, iy, kinds, offs, yaws, origins, dirs, fixed_bases, out) -> None:
+    """Write the base layout (p, 3) of the flat vector ``v`` into ``out`` (see
+    :meth:`StateSpaceMap.kernel_args` for the block arrays)."""
+    dx = v[ix] if relative else 0.0
+    dy = v[iy] if relative else 0.0
+    for j in range(out.shape[0]):
+        o = offs[j]
+        kind = kinds[j]
+        if kind == 0:
+            out[j, 0] = v[o] + dx
+            out[j, 1] = v[o + 1] + dy
+            out[j, 2] = v[o + 2]
+        elif kind == 1:
+            out[j, 0] = v[o] + dx
+            out[j, 1] = v[o + 1] + dy
+            out[j, 2] = yaws[j]
+        elif kind == 2:
+            out[j, 0] = origins[j, 0] + v[o] * dirs[j, 0]
+            out[j, 1] = origins[j, 1] + v[o] * dirs[j, 1]
+            out[j, 2] = yaws[j]
+        else:
+            out[j, 0] = fixed_bases[j, 0]
+            out[j, 1] = fixed_bases[j, 1]
+            out[j, 2] = fixed_bases[j, 2]
 
 
 class StateSpaceMap:
@@ -184,6 +216,17 @@ class StateSpaceMap:
         self.high = np.concatenate([self.platform_high] + [b.high for b in blocks])
         self.flat = flat and all(b.kind != SE2 for b in blocks)
         self._fixed_bases = np.array(start.bases, dtype=float)
+        p = robot.p
+        kinds = np.full(p, KIND_CODE[FIXED], dtype=np.int64)
+        offs = np.zeros(p, dtype=np.int64)
+        yaws = self._fixed_bases[:, 2].copy()
+        origins = self._fixed_bases[:, :2].copy()
+        dirs = np.zeros((p, 2))
+        for blk in blocks:
+            kinds[blk.index], offs[blk.index], yaws[blk.index] = KIND_CODE[blk.kind], blk.offset, blk.yaw
+            origins[blk.index], dirs[blk.index] = blk.origin, blk.direction
+        self._block_args = (bool(self.relative), int(self._ix or 0), int(self._iy or 0), kinds, offs, yaws,
+                            origins, dirs, self._fixed_bases)
         self.space = self._build()
 
     # -- construction -------------------------------------------------------------------
@@ -266,18 +309,15 @@ class StateSpaceMap:
         return Configuration(v[: self.n_pose].copy(), self.vector_to_bases(v))
 
     def vector_to_bases(self, v) -> np.ndarray:
-        bases = self._fixed_bases.copy()
-        dx, dy = (v[self._ix], v[self._iy]) if self.relative else (0.0, 0.0)
-        for blk in self.blocks:
-            o, j = blk.offset, blk.index
-            if blk.kind == SE2:
-                bases[j, 0], bases[j, 1], bases[j, 2] = v[o] + dx, v[o + 1] + dy, v[o + 2]
-            elif blk.kind == XY:
-                bases[j, 0], bases[j, 1], bases[j, 2] = v[o] + dx, v[o + 1] + dy, blk.yaw
-            elif blk.kind == RAIL:
-                bases[j, :2] = blk.origin + v[o] * blk.direction
-                bases[j, 2] = blk.yaw
-        return bases
+        out = np.empty((self.robot.p, 3))
+        bases_of_vector(np.asarray(v, dtype=float), *self._block_args, out)
+        return out
+
+    def kernel_args(self) -> tuple:
+        """Arrays of the compiled checks, in the order of
+        :func:`planner.planning.compiled_check.classify`: low, high (dim,), floor (2, 2),
+        then the :func:`bases_of_vector` arguments, then n_pose."""
+        return (self.low, self.high, self.floor, *self._block_args, self.n_pose)
 
     def config_to_vector(self, config: Configuration, check: bool = True) -> np.ndarray:
         """The vector of ``config``; with ``check`` it must be representable (held yaws,
@@ -322,7 +362,7 @@ class StateSpaceMap:
         floor; ``bases`` (p, 3) may pass the layout of ``v`` when it is already known."""
         if self.relative and bases is None:
             bases = self.vector_to_bases(v)
-        return _in_bounds(np.asarray(v, dtype=float), self.low, self.high,
+        return in_bounds_kernel(np.asarray(v, dtype=float), self.low, self.high,
                           bases if self.relative else np.zeros((0, 3)), np.asarray(self.floor, dtype=float))
 
     def platform_in_bounds(self, platform) -> bool:

@@ -18,15 +18,73 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from planner.collision.world import CollisionWorld
+from planner.collision.broad_phase import may_collide_at
+from planner.collision.world import END_TRIM, CollisionWorld
 from planner.model.config import Configuration
 from planner.scenario.model import Scenario
-from planner.statics.geometry import cable_geometry
+from planner.statics.frames import platform_frame
+from planner.statics.geometry import cable_geometry, cable_geometry_of
 from planner.wrench.capacity_margin import required_wrench_set
-from planner.wrench.fast_margin import evaluator
+from planner.wrench.fast_margin import _zono_single, evaluator
 
 #: largest point displacement between samples along an edge when the clearance is zero [m]
 MIN_STEP = 0.01
+
+#: codes of :func:`classify_config` (MARGIN_IN_PYTHON: lengths pass, the margin is left to
+#: Python, the broad phase found nothing; -MARGIN_IN_PYTHON: likewise but FCL must decide)
+VALID, CABLE_LENGTH, MARGIN, MARGIN_IN_PYTHON, D_MIN, ASK_FCL, CONTACT, OUT_OF_BOUNDS, UNCHECKED = range(9)
+DEFINITE_FAILURES = (CABLE_LENGTH, MARGIN, D_MIN, CONTACT, OUT_OF_BOUNDS)
+
+
+@njit(cache=True)
+def classify_config(pose, bases, model_code, cable_base, exit_local, anchor_local, lmin, lmax,
+                    zono, wrench_rows, cab, rowtab, row_cnt, subsets, rws, facets_only, margin_min,
+                    base_reach, base_height, base_exact, platform_reach, platform_exact, cable_r,
+                    exit_trim, anchor_trim, crossable, obstacles, shapes, d_min) -> int:
+    """Code of one configuration (platform ``pose`` (n_pose,), ``bases`` (p, 3)): cable
+    lengths, then the capacity margin when ``zono`` (the evaluator's zonotope path with a
+    constant required wrench set ``rws`` (q, n)), then the compiled collision broad phase.
+    The arguments after ``bases`` are :attr:`ValidityChecker.kernel_args`."""
+    a, b, L, u = cable_geometry_of(model_code, cable_base, exit_local, anchor_local, pose, bases)
+    for i in range(L.shape[0]):
+        if L[i] < lmin[i] or L[i] > lmax[i]:
+            return CABLE_LENGTH
+    if zono:
+        e = np.empty(wrench_rows.shape[0])
+        mu, _, _ = _zono_single(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subsets, pose,
+                                bases, rws, facets_only, e)
+        if mu < margin_min:
+            return MARGIN
+    pos, _ = platform_frame(model_code, pose)
+    st, _, _ = may_collide_at(a, b, L, u, pos, bases, cable_base, base_reach, base_height, base_exact,
+                              platform_reach, platform_exact, cable_r, exit_trim, anchor_trim, crossable,
+                              obstacles, shapes, d_min)
+    if st == 1:
+        return D_MIN
+    if st == 3 or st == 4:
+        return CONTACT
+    if not zono:
+        return MARGIN_IN_PYTHON if st == 0 else -MARGIN_IN_PYTHON
+    return VALID if st == 0 else ASK_FCL
+
+
+@njit(cache=True)
+def classify_configs(poses, bases, model_code, cable_base, exit_local, anchor_local, lmin, lmax,
+                     zono, wrench_rows, cab, rowtab, row_cnt, subsets, rws, facets_only, margin_min,
+                     base_reach, base_height, base_exact, platform_reach, platform_exact, cable_r,
+                     exit_trim, anchor_trim, crossable, obstacles, shapes, d_min, codes) -> None:
+    """:func:`classify_config` of poses (k, n_pose), bases (k, p, 3) in order into ``codes``
+    (k,), stopping at the first definite failure (later entries: UNCHECKED)."""
+    for q in range(poses.shape[0]):
+        c = classify_config(poses[q], bases[q], model_code, cable_base, exit_local, anchor_local, lmin, lmax,
+                            zono, wrench_rows, cab, rowtab, row_cnt, subsets, rws, facets_only, margin_min,
+                            base_reach, base_height, base_exact, platform_reach, platform_exact, cable_r,
+                            exit_trim, anchor_trim, crossable, obstacles, shapes, d_min)
+        codes[q] = c
+        if c == CABLE_LENGTH or c == MARGIN or c == D_MIN or c == CONTACT:
+            for r in range(q + 1, poses.shape[0]):
+                codes[r] = UNCHECKED
+            return
 
 
 @dataclass(frozen=True)
@@ -68,6 +126,37 @@ class ValidityChecker:
         self._exit_reach = np.array([np.linalg.norm(ra.exit_local[i, :2]) for i in range(robot.m)])
         self._anchor_reach = float(np.max(np.linalg.norm(ra.anchor_local, axis=1), initial=0.0))
         self.checks = 0
+        self.kernel_args = self._kernel_args()
+
+    def _kernel_args(self) -> tuple:
+        """The arguments of :func:`classify_config` after ``pose, bases``."""
+        ev, w, ra = self.margin_eval, self.world, self.robot.arrays
+        self.zono = zono = bool(ev.zonotope and self._constant_rws)
+        if zono:
+            _, wrench_rows, cab, _, rowtab, row_cnt, subsets = ev._zargs
+        else:  # typed placeholders: the margin is computed in Python
+            wrench_rows, cab = np.zeros(1, dtype=np.int64), np.zeros((1, 1))
+            rowtab, row_cnt, subsets = np.zeros((1, 1, 4)), np.zeros(1, dtype=np.int64), np.zeros((1, 1), dtype=np.int64)
+        return (int(ra.model_code), np.ascontiguousarray(ra.cable_base, dtype=np.int64),
+                np.ascontiguousarray(ra.exit_local, dtype=float), np.ascontiguousarray(ra.anchor_local, dtype=float),
+                self._lmin, self._lmax, zono, wrench_rows, cab, rowtab, row_cnt, subsets,
+                np.ascontiguousarray(self._rws, dtype=float), bool(ev.facets_only), float(self.margin_min),
+                w._base_reach, w._base_height, w._base_exact, float(w._platform_reach), bool(w._platform_exact),
+                w._cable_r, END_TRIM, float(w._anchor_trim), w._crossable_matrix, w._obstacle_boxes,
+                w._obstacle_shapes, float(w.d_min))
+
+    def resolve(self, code: int, config: Configuration) -> bool:
+        """Finish a :func:`classify_config` answer: the margin (when left to Python) and
+        FCL's narrow phase (when the broad phase could not decide)."""
+        if code == VALID:
+            return True
+        if code in DEFINITE_FAILURES:
+            return False
+        if abs(code) == MARGIN_IN_PYTHON and self.margin(config) < self.margin_min:
+            return False
+        if code == MARGIN_IN_PYTHON:
+            return True
+        return not self.world.contacts(config, first_only=True)
 
     def rws(self, config: Configuration) -> np.ndarray:
         """Required wrench set vertices (q, n) at ``config``."""
@@ -80,12 +169,9 @@ class ValidityChecker:
 
     def __call__(self, config: Configuration) -> bool:
         self.checks += 1
-        if not lengths_within(self.robot.arrays, np.ascontiguousarray(config.platform),
-                              np.ascontiguousarray(config.bases), self._lmin, self._lmax):
-            return False
-        if self.margin(config) < self.margin_min:
-            return False
-        return self.world.check(config) is None
+        pose = np.ascontiguousarray(config.platform, dtype=float)
+        bases = np.ascontiguousarray(config.bases, dtype=float)
+        return self.resolve(classify_config(pose, bases, *self.kernel_args), config)
 
     def explain(self, config: Configuration) -> Verdict:
         _, _, L, _ = cable_geometry(self.robot.arrays, np.ascontiguousarray(config.platform),
@@ -130,16 +216,14 @@ class ValidityChecker:
         k = self.samples(c0, c1)
         s = np.linspace(0.0, 1.0, k + 1)[1:]
         poses, bases = interpolate(c0, c1, s)
-        margins = self.margin_eval.batch(poses, bases, self._rws) if self._constant_rws else None
+        codes = np.empty(len(s), dtype=np.int64)
+        classify_configs(poses, bases, *self.kernel_args, codes)
         for q in range(len(s)):
-            cfg = Configuration(poses[q], bases[q])
+            code = int(codes[q])
             self.checks += 1
-            if not lengths_within(self.robot.arrays, poses[q], bases[q], self._lmin, self._lmax):
+            if code in DEFINITE_FAILURES:
                 return False
-            mu = margins[q] if margins is not None else self.margin(cfg)
-            if mu < self.margin_min:
-                return False
-            if self.world.check(cfg) is not None:
+            if code != VALID and not self.resolve(code, Configuration(poses[q], bases[q])):
                 return False
         return True
 

@@ -7,17 +7,19 @@ from pathlib import Path
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError, field_validator, model_validator
 
 from planner.errors import InputError
 from planner.model.config import Configuration
 from planner.model.loader import Finite, Vec2, Vec3, _first_error, load_robot, read_toml
 from planner.model.robot import frozen_array
-from planner.scenario.model import Box, Cylinder, PlanningSettings, Scenario, Waypoint
+from planner.scenario.model import Box, Cylinder, PlanningSettings, Scenario, TranscriptionSettings, Waypoint
 
 SCENARIOS_DIR = Path(__file__).resolve().parents[2] / "environments" / "scenarios"
 Positive = Annotated[Finite, Field(gt=0)]
 NonNegative = Annotated[Finite, Field(ge=0)]
+#: a strict integer (a TOML float or boolean where a step count belongs is an error)
+Step = Annotated[int, Strict(), Field(ge=2)]
 
 
 class _Spec(BaseModel):
@@ -83,6 +85,33 @@ class PlanningSpec(_Spec):
     time: Positive = 10.0
 
 
+class TranscriptionSpec(_Spec):
+    steps: Step | None = None
+    waypoint_steps: Annotated[list[Step], Field(min_length=1)] | None = None
+    step_length: Positive = 0.12
+    dt: Positive = 0.75
+    k3: NonNegative = 0.4
+    k4: NonNegative = 0.6
+    base_speed: Positive | None = None
+    platform_speed: Positive | None = None
+    platform_z: tuple[Finite, Finite] | None = None
+    profile_time: Positive | None = None
+
+    @field_validator("waypoint_steps")
+    @classmethod
+    def _increasing(cls, ws):
+        if ws is not None and any(b <= a for a, b in zip(ws, ws[1:])):
+            raise ValueError(f"must increase strictly, got {ws}")
+        return ws
+
+    @field_validator("platform_z")
+    @classmethod
+    def _ordered_z(cls, z):
+        if z is not None and not z[1] >= z[0]:
+            raise ValueError(f"expected [lo, hi] with hi >= lo, got {list(z)}")
+        return z
+
+
 class ScenarioSpec(_Spec):
     name: Annotated[str, Field(min_length=1)]
     robot: Annotated[str, Field(min_length=1)]
@@ -91,6 +120,7 @@ class ScenarioSpec(_Spec):
     start: StartSpec
     waypoints: Annotated[list[WaypointSpec], Field(min_length=1)]
     planning: PlanningSpec = PlanningSpec()
+    transcription: TranscriptionSpec | None = None
 
 
 def scenario_from_dict(raw: dict, source: str = "<memory>", base_dir: Path | None = None) -> Scenario:
@@ -142,7 +172,32 @@ def scenario_from_dict(raw: dict, source: str = "<memory>", base_dir: Path | Non
     p = spec.planning
     planning = PlanningSettings(float(p.margin_min), frozen_array(p.rws_box), float(p.d_min),
                                 float(p.clearance), float(p.time))
-    return Scenario(spec.name, robot, floor, tuple(obstacles), start, tuple(waypoints), planning, source)
+    transcription = _transcription(spec.transcription, len(waypoints), source)
+    return Scenario(spec.name, robot, floor, tuple(obstacles), start, tuple(waypoints), planning, source,
+                    transcription)
+
+
+def _transcription(t: TranscriptionSpec | None, n_waypoints: int, source: str) -> TranscriptionSettings | None:
+    if t is None:
+        return None
+    ws = None
+    if t.waypoint_steps is not None:
+        ws = tuple(int(k) for k in t.waypoint_steps)
+        if len(ws) != n_waypoints:
+            raise InputError(source, "transcription.waypoint_steps",
+                             f"one step per way-point: the scenario has {n_waypoints} way-points, got {len(ws)} steps")
+        if t.steps is not None and ws[-1] != t.steps:
+            raise InputError(source, "transcription.waypoint_steps",
+                             f"the last way-point's step must be the last step (steps = {t.steps}), got {list(ws)}")
+    steps = int(t.steps) if t.steps is not None else (ws[-1] if ws is not None else None)
+    if steps is not None and steps < n_waypoints + 1:
+        raise InputError(source, "transcription.steps",
+                         f"need at least {n_waypoints + 1} steps (the start plus one per way-point), got {steps}")
+    z = None if t.platform_z is None else (float(t.platform_z[0]), float(t.platform_z[1]))
+    return TranscriptionSettings(steps, ws, float(t.step_length), float(t.dt), float(t.k3), float(t.k4),
+                                 None if t.base_speed is None else float(t.base_speed),
+                                 None if t.platform_speed is None else float(t.platform_speed), z,
+                                 None if t.profile_time is None else float(t.profile_time))
 
 
 def _configuration(robot, platform, bases, source: str, where: str) -> Configuration:

@@ -78,9 +78,34 @@ class PlanningSettings(ValueEquality):
 
 
 @dataclass(frozen=True, eq=False)
+class TranscriptionSettings(ValueEquality):
+    """Settings of the direct transcription planner (thesis 6.4), all optional: ``steps``
+    N (states including the start, the thesis' N), ``waypoint_steps`` the 1-based step of
+    each way-point (the last is N; the thesis' N1, N2, N), ``step_length`` [m] platform
+    path per step used to choose N when it is not given, ``dt`` [s] Euler step, ``k3``,
+    ``k4`` the weights of the objective ``-k3 sum mu + k4 sum |base step|^2``,
+    ``base_speed`` and ``platform_speed`` [m/s] bounds (default: each base's own speed;
+    the smallest cable speed), ``platform_z`` [lo, hi] [m] the platform's height range
+    (default: the range of the start and way-point heights), ``profile_time`` [s]
+    duration of the clamped-spline motion profile (default (N - 1) dt)."""
+
+    steps: int | None = None
+    waypoint_steps: tuple[int, ...] | None = None
+    step_length: float = 0.12
+    dt: float = 0.75
+    k3: float = 0.4
+    k4: float = 0.6
+    base_speed: float | None = None
+    platform_speed: float | None = None
+    platform_z: tuple[float, float] | None = None
+    profile_time: float | None = None
+
+
+@dataclass(frozen=True, eq=False)
 class Scenario(ValueEquality):
     """A planning scenario. ``floor`` (2, 2) [[xmin, ymin], [xmax, ymax]] bounds the bases'
-    positions (and the platform's x, y)."""
+    positions (and the platform's x, y); ``transcription`` the optional settings of the direct
+    transcription planner."""
 
     name: str
     robot: Robot
@@ -90,6 +115,8 @@ class Scenario(ValueEquality):
     waypoints: tuple[Waypoint, ...]
     planning: PlanningSettings
     source: str = field(default="<memory>", compare=False)
+    #: the optional ``[transcription]`` table (None: the planner's defaults)
+    transcription: TranscriptionSettings | None = None
 
     def payloads(self) -> list[float]:
         """Payload [kg] carried on each segment (segment k leads to way-point k): the start

@@ -1,0 +1,23 @@
+"""Direct transcription planner (thesis 6.4) with CasADi and IPOPT.
+
+Modules, one job each:
+
+* :mod:`.settings` - the scenario's ``[transcription]`` table resolved with defaults, and
+  the check that the robot is supported (point3 platform, one cable per base);
+* :mod:`.tables` - constant tables: tension-interval rows per cable, facet pairs, the
+  required wrench set of every step;
+* :mod:`.margin` - the exact, smooth epigraph of the capacity margin;
+* :mod:`.clearance` - exact separating-plane clearance rows;
+* :mod:`.problem` - the NLP (SX + ``nlpsol``/IPOPT) and its build cache;
+* :mod:`.initial` - straight-line guesses and warm starts from any path;
+* :mod:`.check` - the independent check of a solution (numpy, shapely, the fast margin
+  evaluator and the validity checker);
+* :mod:`.profile` - clamped cubic spline motion profiles (6.4.1.2);
+* :mod:`.planner` - :func:`plan_transcription`.
+"""
+
+from planner.planning.transcription.initial import default_initial, initial_from_path
+from planner.planning.transcription.planner import plan_transcription
+from planner.planning.transcription.profile import motion_profile, path_profile
+
+__all__ = ["plan_transcription", "initial_from_path", "default_initial", "motion_profile", "path_profile"]

@@ -1,0 +1,185 @@
+"""``plan_transcription``: the direct transcription planner (thesis 6.4) end to end.
+
+Resolve the settings, fetch (or build) the cached NLP (:mod:`.problem`), make the initial
+guess (straight lines, or a warm start from any path), solve with IPOPT (MUMPS), check
+the states independently (:mod:`.check`), and return a :class:`~planner.planning.path.Path`
+with one state per step: the exact capacity margin from the fast evaluator, the binding
+constraints' names from the reference margin, and the segment of each step. The status
+is ``exact`` only when IPOPT reports success and the independent check passes; otherwise
+``failed`` with IPOPT's status and the first violations as the reason (the states are
+still returned, so a failure can be inspected).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from planner.model.config import Configuration
+from planner.planning.path import Path, PathState
+from planner.planning.transcription import problem as pb
+from planner.planning.transcription.check import check_states
+from planner.planning.transcription.initial import decision_vector, default_initial, initial_from_path, state_of
+from planner.planning.transcription.settings import Settings, resolve
+from planner.planning.transcription.tables import step_rws
+from planner.scenario.model import Scenario
+from planner.wrench.capacity_margin import capacity_margin
+
+#: IPOPT statuses counted as success (anything else is the failure reason); an acceptable-level
+#: solution still has to pass the independent check at the requested tolerance
+SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+#: margin [N] and distances [m, m^2] kept beyond the limits in the NLP, so that solutions
+#: within IPOPT's tolerance still pass the project's strict validity checker
+SAFETY = 1e-5
+OBJECTIVE = "-k3 sum mu + k4 sum |base step|^2"
+
+
+def ipopt_options(settings: Settings) -> dict:
+    """IPOPT options (part of the build's cache key)."""
+    return {
+        "ipopt.linear_solver": "mumps",
+        "ipopt.tol": settings.tol,
+        "ipopt.constr_viol_tol": settings.tol,
+        "ipopt.max_iter": settings.max_iter,
+        "ipopt.mu_strategy": "adaptive",
+        "ipopt.print_level": 0,
+        "ipopt.sb": "yes",
+        "print_time": False,
+    }
+
+
+def variable_bounds(built: pb.Built, scenario: Scenario, settings: Settings) -> tuple[np.ndarray, np.ndarray]:
+    """(lbx, ubx) of the decision vector: floor and height bounds, way-points (equal
+    bounds), velocity boxes, margin >= margin_min, tension bounds, unit directions."""
+    lay = built.layout
+    robot = scenario.robot
+    S = built.steps - 1
+    lb = np.full((S, lay.size), -np.inf)
+    ub = np.full((S, lay.size), np.inf)
+    (x0, y0), (x1, y1) = np.asarray(scenario.floor, dtype=float)
+    xl = np.r_[x0, y0, settings.platform_z[0], np.tile([x0, y0], robot.p)]
+    xu = np.r_[x1, y1, settings.platform_z[1], np.tile([x1, y1], robot.p)]
+    vmax = np.r_[np.full(3, settings.platform_speed), np.repeat(settings.base_speed, 2)]
+    lb[:, lay.x:lay.x + lay.nx] = xl
+    ub[:, lay.x:lay.x + lay.nx] = xu
+    lb[:, lay.v:lay.v + lay.nx] = -vmax
+    ub[:, lay.v:lay.v + lay.nx] = vmax
+    start = state_of(scenario.start.platform, scenario.start.bases)
+    for j, b in enumerate(robot.bases):
+        if b.mobility == "fixed":
+            sl = slice(lay.x + 3 + 2 * j, lay.x + 5 + 2 * j)
+            lb[:, sl] = ub[:, sl] = start[3 + 2 * j:5 + 2 * j]
+    for k, wp in enumerate(scenario.waypoints):
+        e = settings.waypoint_steps[k] - 2
+        lb[e, lay.x:lay.x + 3] = ub[e, lay.x:lay.x + 3] = np.asarray(wp.platform, dtype=float)
+        if wp.bases is not None:
+            sl = slice(lay.x + 3, lay.x + lay.nx)
+            lb[e, sl] = ub[e, sl] = np.asarray(wp.bases, dtype=float)[:, :2].ravel()
+    lb[:, lay.mu] = settings.margin_min + SAFETY
+    t_min, t_max = built.rows.t_min, built.rows.t_max
+    lb[:, lay.hi:lay.hi + lay.m] = t_min
+    ub[:, lay.hi:lay.hi + lay.m] = t_max
+    for r, i in enumerate(lay.lo_var):
+        lb[:, lay.lo + r] = t_min[i]
+        ub[:, lay.lo + r] = t_max[i]
+    from planner.planning.transcription.margin import others, t_index
+
+    for s, pair in enumerate(built.pairs):
+        for sign in (0, 1):
+            for o, j in enumerate(others(pair, lay.m)):
+                col = lay.t + t_index(s, sign, o, lay.n_other)
+                lb[:, col] = t_min[j]
+                ub[:, col] = t_max[j]
+    for ao, na in lay.aux:
+        if na:
+            lb[:, ao:ao + na] = -1.0
+            ub[:, ao:ao + na] = 1.0
+    return lb.ravel(), ub.ravel()
+
+
+def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: float | None = None,
+                       initial: Path | None = None, **options) -> Path:
+    """Plan ``scenario`` by direct transcription (see the module docstring).
+
+    ``seed`` is recorded only (the method is deterministic); ``time_limit`` [s] bounds
+    IPOPT's wall time (None: no limit besides ``max_iter``); ``initial`` a path to warm
+    start from (resampled by :func:`initial_from_path`; default the straight-line guess);
+    ``options`` override the scenario's ``[transcription]`` settings (see
+    :func:`planner.planning.transcription.settings.resolve`). ``extra`` holds
+    ``ipopt_status``, ``iterations``, ``build_time``, ``solve_time``, ``total_time``,
+    ``cache_hit``, ``objective``, ``dt``, ``step_times``, ``waypoint_steps``, the
+    problem size, the epigraph margins and the check's summary."""
+    t_start = time.perf_counter()
+    st = resolve(scenario, **options)
+    robot = scenario.robot
+    seg = st.segment_of_step()
+    rws = step_rws(scenario, seg, st.waypoint_steps)
+    q = rws.shape[1]
+    built, hit = pb.get_built(scenario, st.steps, st.platform_z, q, ipopt_options(st))
+    build_time = 0.0 if hit else built.build_time
+    if initial is None:
+        X0 = default_initial(scenario, st.steps, st.waypoint_steps)
+        init_kind = "straight lines"
+    else:
+        X0 = initial_from_path(initial, st.steps, st.waypoint_steps)
+        init_kind = f"path from {initial.planner}"
+    X0[0] = state_of(scenario.start.platform, scenario.start.bases)
+    w0 = decision_vector(built, scenario, X0, rws, st.dt, st.margin_min)
+    lbx, ubx = variable_bounds(built, scenario, st)
+    w0 = np.clip(w0, lbx, ubx)
+    lbg, ubg = pb.row_bounds(built, robot, scenario.planning.d_min, st.base_speed, st.platform_speed, st.cable_speed)
+    safety = pb.safety_rows(built)
+    lbg = np.where(safety & np.isfinite(lbg), lbg + SAFETY, lbg)
+    ubg = np.where(pb.safety_upper(built) & np.isfinite(ubg), ubg - SAFETY, ubg)
+    par = np.r_[X0[0], st.dt, st.k3, st.k4, rws[1:].reshape(-1)]
+    built.deadline.deadline = np.inf if time_limit is None else time.perf_counter() + float(time_limit)
+    t_solve = time.perf_counter()
+    sol = built.solver(x0=w0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=par)
+    solve_time = time.perf_counter() - t_solve
+    stats = built.solver.stats()
+    status = str(stats.get("return_status", "unknown"))
+    iters = int(stats.get("iter_count", -1))
+    w = np.asarray(sol["x"], dtype=float).ravel()
+    blocks = built.layout.blocks(w, st.steps)
+    lay = built.layout
+    X = np.vstack([X0[:1], blocks[:, lay.x:lay.x + lay.nx]])
+    epi = blocks[:, lay.mu].copy()
+    P = X[:, :3].copy()
+    B = np.empty((st.steps, robot.p, 3))
+    B[:, :, :2] = X[:, 3:].reshape(st.steps, robot.p, 2)
+    B[:, :, 2] = built.yaw
+    # snap the fixed variables (way-points, the start) to their exact values
+    P[0], B[0] = np.asarray(scenario.start.platform), np.asarray(scenario.start.bases)
+    for k, wp in enumerate(scenario.waypoints):
+        P[st.waypoint_steps[k] - 1] = np.asarray(wp.platform, dtype=float)
+    report = check_states(scenario, st, P, B, rws, tol=st.tol, epigraph_mu=epi)
+    mu = report.margins
+    states = []
+    for e in range(st.steps):
+        cfg = Configuration(P[e], B[e])
+        try:
+            binding = ", ".join(capacity_margin(robot, cfg, rws[e]).binding)
+        except Exception as exc:  # noqa: BLE001 - naming must not lose the path
+            binding = f"? ({type(exc).__name__})"
+        states.append(PathState(P[e].copy(), B[e].copy(), float(mu[e]), binding, int(seg[e])))
+    ok = status in SUCCESS and report.ok
+    if ok:
+        reason = ""
+    elif status not in SUCCESS:
+        reason = f"IPOPT: {status} after {iters} iterations" + ("" if report.ok else f"; check: {report.summary(3)}")
+    else:
+        reason = f"IPOPT: {status}, but the independent check failed: {report.summary(3)}"
+    total = time.perf_counter() - t_start
+    extra = {
+        "ipopt_status": status, "iterations": iters, "build_time": build_time, "solve_time": solve_time,
+        "total_time": total, "cache_hit": hit, "objective": float(sol["f"]), "dt": st.dt,
+        "step_times": [e * st.dt for e in range(st.steps)], "steps": st.steps,
+        "waypoint_steps": list(st.waypoint_steps), "profile_time": st.profile_time,
+        "n_variables": int(len(w)), "n_constraints": int(len(lbg)), "initial": init_kind,
+        "epigraph_margins": [float(v) for v in epi], "check": report.summary(10),
+        "check_worst": {k: float(v) for k, v in report.worst.items()}, "k3": st.k3, "k4": st.k4,
+    }
+    return Path(robot=robot.name, scenario=scenario.name, planner="transcription", seed=seed,
+                planning_time=total, status="exact" if ok else "failed", reason=reason,
+                objective=OBJECTIVE, states=states, extra=extra)

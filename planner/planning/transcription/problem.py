@@ -1,0 +1,342 @@
+"""The transcribed nonlinear program (thesis 6.4.1.1, Eq. 6.17-6.28) built with CasADi, and
+its cache.
+
+Decision variables, per decided step e = 2..N (block k = e - 2):
+
+* ``x`` (3 + 2p): platform position and base positions (Eq. 6.17 for any p; each base's
+  yaw is held at its start value), ``v`` (3 + 2p) their step velocities, Euler
+  ``x_e = x_{e-1} + v_e dt`` (Eq. 6.18-6.21) with ``x_1`` the start (a parameter);
+* the capacity margin epigraph (:mod:`.margin`): ``mu``, the upper (and, where needed,
+  lower) ends ``hi``/``lo`` (m) of the cable tension intervals and one tension per facet
+  normal and non-generator cable;
+* one separating direction per clearance pair that needs one (:mod:`.clearance`).
+
+Rows: Euler equalities; cable lengths in [l_min, l_max] (Eq. 6.27a, squared); base
+centres at least ``max(d_min, r_j + r_h)`` apart (Eq. 6.27b); clearances (Eq. 6.27c,
+exact); platform and base speed norms and cable length rates bounded (Eq. 6.28b; the
+components are also box-bounded); the margin epigraph. Way-points (Eq. 6.23-6.25), floor
+bounds and the platform height range (Eq. 6.28a) are variable bounds. Objective (Eq. 6.22):
+``-k3 sum_e mu_e + k4 sum_e sum_j |m_je - m_j(e-1)|^2``.
+
+Why ``nlpsol`` with SX rather than ``Opti``: Opti builds an MX graph, and on this kind of
+machine the same MoPICK transcription took 133 s through Opti/MX against 13 s with SX
+(``/work/shared/design/libraries.md``); SX expressions give IPOPT exact, sparse first and
+second derivatives evaluated by CasADi's SX virtual machine. The built solver depends only
+on the problem's structure (robot and base yaws, N, obstacles and clearance, the platform
+height range that prunes clearance pairs, the number of required-wrench vertices) and is
+cached on that key: start, way-points, dt, weights, margin_min, bounds and the required
+wrenches are parameters or bounds given at solve time, so repeat solves (warm starts,
+benchmarks) skip the build.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.planning.transcription import clearance as clr
+from planner.planning.transcription import margin as mg
+from planner.planning.transcription.tables import TensionRows, facet_pairs, tension_rows
+from planner.scenario.model import Scenario
+
+#: row kinds (lower, upper bound looked up per solve, see :func:`row_bounds`)
+EQ, LE, GE, LEN, DIST, VBASE, VPLAT, LRATE = range(8)
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Where each variable of a step sits in its block of ``size`` entries (offsets into
+    the block; the block of step e = 2..N starts at ``(e - 2) * size``)."""
+
+    nx: int
+    m: int
+    p: int
+    n_pairs: int
+    n_other: int
+    lo_var: tuple[int, ...]  # cables whose interval lower end is a variable
+    aux: tuple[tuple[int, int], ...]  # (offset, size) per clearance item (size 0: none)
+    size: int
+    x: int
+    v: int
+    mu: int
+    hi: int
+    lo: int
+    t: int
+
+    def blocks(self, w: np.ndarray, steps: int) -> np.ndarray:
+        return np.asarray(w, dtype=float).reshape(steps - 1, self.size)
+
+
+@dataclass
+class Built:
+    """A built transcription: the IPOPT solver, the layout, per-row kinds and cable / base
+    indices for the bounds, the tables and clearance items it was built with."""
+
+    solver: object
+    layout: Layout
+    kinds: np.ndarray
+    index: np.ndarray
+    index2: np.ndarray
+    rows: TensionRows
+    pairs: tuple[tuple[int, int], ...]
+    items: tuple[clr.Item, ...]
+    steps: int
+    q: int
+    n_param: int
+    build_time: float
+    yaw: np.ndarray
+    deadline: object
+
+
+_CACHE: dict = {}
+
+
+def structure_key(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int,
+                  ipopt: tuple) -> tuple:
+    return (scenario.robot, tuple(np.round(np.asarray(scenario.start.bases)[:, 2], 12)), int(steps),
+            scenario.obstacles, float(scenario.planning.clearance), tuple(map(float, z_range)), int(q), ipopt)
+
+
+def get_built(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int,
+              ipopt: dict) -> tuple[Built, bool]:
+    """The cached build for this structure (built on first use); (built, cache hit)."""
+    key = structure_key(scenario, steps, z_range, q, tuple(sorted(ipopt.items())))
+    hit = _CACHE.get(key)
+    if hit is not None:
+        return hit, True
+    built = build(scenario, steps, z_range, q, ipopt)
+    if len(_CACHE) >= 8:
+        _CACHE.pop(next(iter(_CACHE)))
+    _CACHE[key] = built
+    return built, False
+
+
+def clear_cache() -> None:
+    _CACHE.clear()
+
+
+def geometry(robot, yaw: np.ndarray, x):
+    """Symbolic cable geometry at state ``x`` (3 + 2p): platform p (3,), base positions
+    (list of (2,)), exits a and anchors b (lists of (3,)), d = a - b, squared lengths,
+    lengths and unit vectors u (lists)."""
+    import casadi as ca
+
+    ra = robot.arrays
+    p = x[0:3]
+    m = [x[3 + 2 * j: 5 + 2 * j] for j in range(robot.p)]
+    a, b, d, L2, L, u = [], [], [], [], [], []
+    for i in range(robot.m):
+        j = int(ra.cable_base[i])
+        c, s = np.cos(yaw[j]), np.sin(yaw[j])
+        ex = ra.exit_local[i]
+        off = np.array([c * ex[0] - s * ex[1], s * ex[0] + c * ex[1]])
+        ai = ca.vertcat(m[j][0] + off[0], m[j][1] + off[1], ex[2])
+        bi = p + ra.anchor_local[i]
+        di = ai - bi
+        l2 = ca.dot(di, di)
+        li = ca.sqrt(l2)
+        a.append(ai)
+        b.append(bi)
+        d.append(di)
+        L2.append(l2)
+        L.append(li)
+        u.append(di / li)
+    return p, m, a, b, d, L2, L, u
+
+
+def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, ipopt: dict) -> Built:
+    """Build the NLP and its IPOPT solver (see the module docstring)."""
+    import casadi as ca
+
+    t0 = time.perf_counter()
+    robot = scenario.robot
+    P_, M_ = robot.p, robot.m
+    nx = 3 + 2 * P_
+    yaw = np.asarray(scenario.start.bases, dtype=float)[:, 2].copy()
+    rows = tension_rows(robot, scenario.start.bases)
+    pairs = facet_pairs(M_)
+    items = clr.clearance_items(scenario, z_range)
+    lo_var = tuple(i for i in range(M_) if not rows.lo_fixed[i])
+    n_other = M_ - 2
+    sizes = [("x", nx), ("v", nx), ("mu", 1), ("hi", M_), ("lo", len(lo_var)), ("t", 2 * len(pairs) * n_other)]
+    at, off = {}, 0
+    for name, n in sizes:
+        at[name] = off
+        off += n
+    x_o, v_o, mu_o, hi_o, lo_o, t_o = (at[k] for k, _ in sizes)
+    aux = []
+    for it in items:
+        aux.append((off, it.n_aux))
+        off += it.n_aux
+    layout = Layout(nx, M_, P_, len(pairs), n_other, lo_var, tuple(aux), off, x_o, v_o, mu_o, hi_o, lo_o, t_o)
+    S = steps - 1
+    n_param = nx + 3 + S * q * 3
+    # one step as an SX function: (x_{e-1}, block_e, rws_e, dt, k3, k4) -> (rows, cost)
+    xp_s = ca.SX.sym("x_prev", nx)
+    blk = ca.SX.sym("block", layout.size)
+    rws_s = ca.SX.sym("rws", 3 * q)
+    dt, k3, k4 = ca.SX.sym("dt"), ca.SX.sym("k3"), ca.SX.sym("k4")
+    g, kinds, idx, idx2 = [], [], [], []
+
+    def add(expr, kind, i=-1, i2=-1):
+        n = expr.numel() if hasattr(expr, "numel") else 1
+        g.append(expr)
+        kinds.extend([kind] * n)
+        idx.extend([i] * n)
+        idx2.extend([i2] * n)
+
+    _, _, _, _, _, _, L_prev, _ = geometry(robot, yaw, xp_s)
+    x = blk[x_o:x_o + nx]
+    v = blk[v_o:v_o + nx]
+    mu = blk[mu_o]
+    hi = [blk[hi_o + i] for i in range(M_)]
+    lo = [blk[lo_o + lo_var.index(i)] if i in lo_var else float(rows.t_min[i]) for i in range(M_)]
+    tt = blk[t_o:t_o + 2 * len(pairs) * n_other]
+    # Euler transition
+    add(x - xp_s - dt * v, EQ)
+    p, m, a, b, d, L2, L, u = geometry(robot, yaw, x)
+    # cable lengths and length rates
+    for i in range(M_):
+        add(L2[i], LEN, i)
+        add((L[i] - L_prev[i]) / dt, LRATE, i)
+    # base-base distances
+    for j in range(P_):
+        for h in range(j + 1, P_):
+            dm = m[j] - m[h]
+            add(ca.dot(dm, dm), DIST, j, h)
+    # speeds
+    add(ca.dot(v[0:3], v[0:3]), VPLAT)
+    for j in range(P_):
+        vj = v[3 + 2 * j:5 + 2 * j]
+        add(ca.dot(vj, vj), VBASE, j)
+    # capacity margin epigraph
+    rws = ca.reshape(rws_s, 3, q).T  # (q, 3)
+    for expr, kind in mg.margin_rows(u, mu, hi, lo, tt, rows, pairs, rws, lo_var):
+        add(expr, kind)
+    # clearances
+    for it, (ao, na) in zip(items, aux):
+        n = blk[ao:ao + na] if na else None
+        for expr in clr.rows(it, p, m, a, b, n):
+            add(expr, GE)
+    # objective
+    f_step = -k3 * mu
+    for j in range(P_):
+        dm = m[j] - xp_s[3 + 2 * j:5 + 2 * j]
+        f_step = f_step + k4 * ca.dot(dm, dm)
+    step = ca.Function("step", [xp_s, blk, rws_s, dt, k3, k4], [ca.vertcat(*g), f_step])
+    kinds, idx, idx2 = kinds * S, idx * S, idx2 * S
+    # the whole program in SX: each step's expressions inlined (see the module docstring;
+    # an MX ``step.map(S)`` builds in 0.3 s instead of 1.5-2 s but IPOPT then needs 3 s
+    # instead of 2 s on mopick_test, its Hessian evaluations being five times slower)
+    w = ca.SX.sym("w", S * layout.size)
+    par = ca.SX.sym("par", n_param)
+    x0 = par[0:nx]
+    Wm = ca.reshape(w, layout.size, S)
+    Rm = ca.reshape(par[nx + 3:], 3 * q, S)
+    Xp = ca.horzcat(x0, Wm[x_o:x_o + nx, 0:S - 1]) if S > 1 else x0
+    gs, f = [], 0
+    for k in range(S):
+        gk, fk = step(Xp[:, k], Wm[:, k], Rm[:, k], par[nx], par[nx + 1], par[nx + 2])
+        gs.append(gk)
+        f = f + fk
+    G = ca.vertcat(*gs)
+    nlp = {"x": w, "p": par, "f": f, "g": G}
+    deadline = Deadline(S * layout.size, G.shape[0], n_param)
+    opts = dict(ipopt)
+    opts["iteration_callback"] = deadline
+    solver = ca.nlpsol("transcription", "ipopt", nlp, opts)
+    return Built(solver, layout, np.array(kinds, dtype=np.int64), np.array(idx, dtype=np.int64),
+                 np.array(idx2, dtype=np.int64), rows, pairs, items, steps, q, n_param,
+                 time.perf_counter() - t0, yaw, deadline)
+
+
+def safety_rows(built: Built) -> np.ndarray:
+    """(n_g,) bool: rows whose lower bound gets the planner's safety margin (clearances,
+    cable lengths, base distances)."""
+    return np.isin(built.kinds, (GE, LEN, DIST))
+
+
+def safety_upper(built: Built) -> np.ndarray:
+    """(n_g,) bool: rows whose upper bound gets the safety margin (cable lengths)."""
+    return built.kinds == LEN
+
+
+def _deadline_class():
+    import casadi as ca
+
+    class _Deadline(ca.Callback):
+        """IPOPT iteration callback: stop once ``time.perf_counter()`` passes ``deadline``
+        (a mutable attribute, so one cached solver serves any time limit)."""
+
+        def __init__(self, nx: int, ng: int, npar: int):
+            ca.Callback.__init__(self)
+            self.nx, self.ng, self.npar = nx, ng, npar
+            self.deadline = np.inf
+            self.construct("deadline", {})
+
+        def get_n_in(self):
+            return ca.nlpsol_n_out()
+
+        def get_n_out(self):
+            return 1
+
+        def get_name_in(self, i):
+            return ca.nlpsol_out(i)
+
+        def get_name_out(self, i):
+            return "ret"
+
+        def get_sparsity_in(self, i):
+            name = ca.nlpsol_out(i)
+            if name == "f":
+                return ca.Sparsity.scalar()
+            if name in ("x", "lam_x"):
+                return ca.Sparsity.dense(self.nx)
+            if name in ("g", "lam_g"):
+                return ca.Sparsity.dense(self.ng)
+            if name in ("p", "lam_p"):
+                return ca.Sparsity.dense(self.npar)
+            return ca.Sparsity(0, 0)
+
+        def eval(self, arg):
+            return [1 if time.perf_counter() > self.deadline else 0]
+
+    return _Deadline
+
+
+def Deadline(nx: int, ng: int, npar: int):
+    """A deadline callback (see :func:`_deadline_class`)."""
+    return _deadline_class()(nx, ng, npar)
+
+
+def row_bounds(built: Built, robot, d_min: float, base_speed, platform_speed: float,
+               cable_speed) -> tuple[np.ndarray, np.ndarray]:
+    """(lbg, ubg) of the built rows for these limits."""
+    kinds, i1, i2 = built.kinds, built.index, built.index2
+    lb = np.zeros(len(kinds))
+    ub = np.zeros(len(kinds))
+    lb[kinds == LE] = -np.inf
+    ub[kinds == GE] = np.inf
+    lmin = np.array([c.length[0] for c in robot.cables])
+    lmax = np.array([c.length[1] for c in robot.cables])
+    sel = kinds == LEN
+    lb[sel] = lmin[i1[sel]] ** 2
+    ub[sel] = np.where(np.isfinite(lmax[i1[sel]]), lmax[i1[sel]] ** 2, np.inf)
+    sel = kinds == DIST
+    radii = np.array([b.radius for b in robot.bases], dtype=float)
+    dd = np.maximum(d_min, radii[i1[sel]] + radii[i2[sel]])
+    lb[sel] = dd ** 2
+    ub[sel] = np.inf
+    sel = kinds == VBASE
+    lb[sel] = -np.inf
+    ub[sel] = np.asarray(base_speed, dtype=float)[i1[sel]] ** 2
+    sel = kinds == VPLAT
+    lb[sel] = -np.inf
+    ub[sel] = platform_speed ** 2
+    sel = kinds == LRATE
+    cs = np.asarray(cable_speed, dtype=float)
+    lb[sel] = -cs[i1[sel]]
+    ub[sel] = cs[i1[sel]]
+    return lb, ub
