@@ -47,7 +47,7 @@ class CheckReport:
     def summary(self, limit: int = 5) -> str:
         if self.ok:
             return "all constraints hold"
-        head = "; ".join(f"step {e}: {what} (by {by:.3g})" for e, what, by in self.violations[:limit])
+        head = "; ".join(f"step {e}: {what}" + (f" (by {by:.3g})" if by == by else "") for e, what, by in self.violations[:limit])
         more = len(self.violations) - limit
         return head + (f"; ... and {more} more" if more > 0 else "")
 

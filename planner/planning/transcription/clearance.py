@@ -36,8 +36,10 @@ import numpy as np
 from planner.model.robot import Robot
 from planner.scenario.model import Box, Cylinder, Scenario
 
-#: tolerance on the height comparisons that prune pairs [m]
-Z_TOL = 1e-9
+#: slack [m] on the height comparisons that prune pairs: a pair is dropped only if the
+#: heights keep the parts at least this far apart (at an exact touch FCL may report a
+#: contact, so touching pairs must stay constrained)
+Z_TOL = -1e-3
 
 
 @dataclass(frozen=True)
