@@ -20,10 +20,15 @@ def footprint(obstacle: Obstacle) -> Polygon:
     raise TypeError(obstacle)
 
 
-def inflated(obstacle: Obstacle, distance: float) -> BaseGeometry:
-    """The footprint grown by ``distance`` (a circular base's radius plus clearance): a base
-    centre outside it keeps the base body clear of the obstacle."""
-    return footprint(obstacle).buffer(distance, quad_segs=32)
+def inflated(obstacle: Obstacle, base_radius: float, clearance: float = 0.0) -> BaseGeometry:
+    """The footprint grown as the collision checker sees it, then by a circular base's
+    radius: a base centre outside it keeps the base body clear of the obstacle.
+
+    The checker inflates a box by ``clearance`` on every side (a bigger box: square
+    corners, hence a mitred buffer here) and a cylinder in radius; the base radius then
+    rounds every corner."""
+    grown = footprint(obstacle).buffer(clearance, join_style="mitre") if clearance > 0 else footprint(obstacle)
+    return grown.buffer(base_radius, quad_segs=32)
 
 
 def free_space(scenario: Scenario, base_radius: float) -> BaseGeometry:
@@ -31,8 +36,8 @@ def free_space(scenario: Scenario, base_radius: float) -> BaseGeometry:
     (shrunk by the radius) minus every obstacle inflated by radius plus clearance."""
     (x0, y0), (x1, y1) = scenario.floor
     floor = box(x0 + base_radius, y0 + base_radius, x1 - base_radius, y1 - base_radius)
-    d = base_radius + scenario.planning.clearance
-    blocked = unary_union([inflated(o, d) for o in scenario.obstacles]) if scenario.obstacles else Polygon()
+    c = scenario.planning.clearance
+    blocked = unary_union([inflated(o, base_radius, c) for o in scenario.obstacles]) if scenario.obstacles else Polygon()
     return floor.difference(blocked)
 
 
@@ -45,7 +50,7 @@ def draw_floor_plan(ax, scenario: Scenario, base_radius: float | None = None) ->
     ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], ls="--", color="0.5", lw=1)
     for o in scenario.obstacles:
         if base_radius is not None:
-            for ring in _rings(inflated(o, base_radius + scenario.planning.clearance)):
+            for ring in _rings(inflated(o, base_radius, scenario.planning.clearance)):
                 ax.add_patch(Patch(ring, closed=True, color="0.85", zorder=1))
         ring = list(footprint(o).exterior.coords)
         ax.add_patch(Patch(ring, closed=True, color="0.55", alpha=0.9, zorder=2))

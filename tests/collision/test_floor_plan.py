@@ -26,7 +26,7 @@ def test_free_space_matches_fcl_for_a_base():
     sc = load_scenario("mopick_test")
     r = sc.robot.bases[0].radius
     world = CollisionWorld(sc.robot, sc.obstacles, sc.planning.clearance, 0.0)
-    zones = [inflated(o, r + sc.planning.clearance) for o in sc.obstacles]
+    zones = [inflated(o, r, sc.planning.clearance) for o in sc.obstacles]
     rng = np.random.default_rng(3)
     far = np.array([[-1.2, -1.2, 0], [-1.2, 5.2, 0], [7.2, 5.2, 0]])  # other bases out of the way
     checked = 0
@@ -42,3 +42,20 @@ def test_free_space_matches_fcl_for_a_base():
         assert hit == inside, (x, y, contacts)
         checked += 1
     assert checked > 200
+
+
+def test_box_corner_keeps_the_clearance_square():
+    """Diagonally off a box corner, the checker's clearance-grown box reaches further than a
+    rounded inflation would: a base centre there collides in FCL and lies in the inflated
+    footprint."""
+    sc = load_scenario("mopick_test")
+    r, c = sc.robot.bases[0].radius, sc.planning.clearance
+    table = next(o for o in sc.obstacles if o.name == "table-A")
+    corner = table.center[:2] + 0.5 * table.size[:2] + c  # corner of the clearance-grown box
+    p = corner + 0.97 * r / np.sqrt(2.0)  # within r of that corner
+    assert np.linalg.norm(p - (table.center[:2] + 0.5 * table.size[:2])) > r + c  # outside a rounded inflation
+    world = CollisionWorld(sc.robot, sc.obstacles, c, 0.0)
+    far = np.array([[-1.2, -1.2, 0], [-1.2, 5.2, 0], [7.2, 5.2, 0]])
+    cfg = Configuration.of(sc.robot, [p[0], p[1], 3.0], np.vstack([[p[0], p[1], 0.0], far]))
+    assert any(x.b == "obstacle:table-A" or x.a == "obstacle:table-A" for x in world.contacts(cfg))
+    assert inflated(table, r, c).contains(Point(*p))
