@@ -117,11 +117,13 @@ class Scenario(ValueEquality):
     source: str = field(default="<memory>", compare=False)
     #: the optional ``[transcription]`` table (None: the planner's defaults)
     transcription: TranscriptionSettings | None = None
+    #: payload [kg] already carried at the start (0 in scenario files; jobs chain tasks)
+    initial_payload: float = 0.0
 
     def payloads(self) -> list[float]:
         """Payload [kg] carried on each segment (segment k leads to way-point k): the start
-        carries none; a way-point's payload applies from it on."""
-        out, current = [], 0.0
+        carries ``initial_payload``; a way-point's payload applies from it on."""
+        out, current = [], float(self.initial_payload)
         for wp in self.waypoints:
             out.append(current)
             if wp.payload is not None:

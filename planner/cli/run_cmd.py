@@ -1,0 +1,49 @@
+"""``mcdpr run JOB``: run a warehouse task job (or every job file in a directory): plan each
+task, time-parametrize, verify and export, with progress on stderr and a final report."""
+
+from __future__ import annotations
+
+from planner.errors import InputError
+
+
+def register(sub) -> None:
+    p = sub.add_parser("run", help="run a task job (plan, time, verify, export)",
+                       description="Run a job file (docs/formats.md, 'Job files') or every *.toml job in a "
+                       "directory: each task is planned from where the last ended with the payload it carries, "
+                       "time-parametrized, verified and exported; a task that cannot be planned is reported and "
+                       "the others still run.")
+    p.add_argument("job", help="job file (TOML), a shipped job name, or a directory of job files")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="output directory (default: the job's export.dir, else results/jobs/<name>; for a directory "
+                   "of jobs: DIR/<name>)")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from pathlib import Path
+
+    from planner.jobs.loader import JOBS_DIR, load_job
+    from planner.jobs.runner import job_files, run_job
+
+    target = Path(args.job)
+    if not target.exists() and (JOBS_DIR / f"{target.name}.toml").exists():
+        target = JOBS_DIR / f"{target.name}.toml"
+    files = job_files(target) if target.exists() else [target]
+    if target.is_dir() and not files:
+        raise InputError(str(target), "", "no *.toml job files in this directory")
+    jobs = [load_job(f) for f in files]  # every file validated before anything runs
+    all_ok = True
+    for job in jobs:
+        out = None if args.out is None else (Path(args.out) / job.name if len(jobs) > 1 else Path(args.out))
+        rep = run_job(job, out)
+        done = sum(t.status == "done" for t in rep.tasks)
+        print(f"{job.name}: {done}/{len(rep.tasks)} tasks done in {rep.wall_time:.1f} s; report {rep.out}/report.md")
+        for t in rep.tasks:
+            if t.status == "done":
+                dur = "-" if t.duration is None else f"{t.duration:.2f} s"
+                print(f"  {t.label}: {t.planner}, planned {t.planning_time:.2f} s, duration {dur}, "
+                      f"min mu {t.min_margin:.3f}, {len(t.files)} files")
+            else:
+                print(f"  {t.label}: {t.status.upper()}: {t.reason}")
+        all_ok = all_ok and rep.ok
+    return 0 if all_ok else 1

@@ -1,0 +1,147 @@
+"""Load and validate job files (TOML); errors name the file, the field and the problem."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError
+
+from planner.errors import InputError
+from planner.model.loader import Finite, _first_error, load_robot, read_toml
+from planner.model.robot import frozen_array
+from planner.jobs.model import Job, PlannerSettings, Task, TimingSettings
+from planner.scenario import load_scenario
+
+JOBS_DIR = Path(__file__).resolve().parents[2] / "environments" / "jobs"
+Positive = Annotated[Finite, Field(gt=0)]
+NonNegative = Annotated[Finite, Field(ge=0)]
+
+
+class _Spec(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class StationSpec(_Spec):
+    name: Annotated[str, Field(min_length=1)]
+    platform: list[Finite]
+
+
+class TaskSpec(_Spec):
+    kind: Literal["pick", "place", "move"]
+    station: str | None = None
+    platform: list[Finite] | None = None
+    payload: NonNegative | None = None
+
+
+class PlannerSpec(_Spec):
+    name: str = "RRTConnect"
+    time: Positive | None = None
+    seed: Annotated[int, Strict(), Field(ge=0)] = 1
+    objective: Literal["length", "margin", "both"] = "length"
+
+
+class TimingSpec(_Spec):
+    method: Literal["cubic", "toppra", "ruckig"] = "toppra"
+    rate: Positive = 100.0
+    duration: Positive | None = None
+    dynamic: Annotated[bool, Strict()] = False
+
+
+class ExportSpec(_Spec):
+    dir: str | None = None
+
+
+class JobSpec(_Spec):
+    name: Annotated[str, Field(min_length=1)]
+    scenario: Annotated[str, Field(min_length=1)]
+    robot: str | None = None
+    stations: list[StationSpec] = []
+    tasks: Annotated[list[TaskSpec], Field(min_length=1)]
+    planner: PlannerSpec = PlannerSpec()
+    timing: TimingSpec = TimingSpec()
+    export: ExportSpec = ExportSpec()
+
+
+def _resolve(ref: str, base_dir: Path | None) -> str:
+    p = Path(ref)
+    if base_dir is not None and not p.is_absolute() and (base_dir / p).exists():
+        return str(base_dir / p)
+    return ref
+
+
+def job_from_dict(raw: dict, source: str = "<memory>", base_dir: Path | None = None) -> Job:
+    """Validate a parsed job file. ``scenario`` and ``robot`` are paths relative to
+    ``base_dir`` (the job file's folder) or shipped names."""
+    try:
+        spec = JobSpec.model_validate(raw)
+    except ValidationError as err:
+        fld, msg = _first_error(err, raw)
+        raise InputError(source, fld, msg) from None
+    from planner.planning.multi_segment import check_planner_name
+
+    try:
+        check_planner_name(spec.planner.name)
+    except InputError as exc:
+        raise InputError(source, "planner.name", exc.problem) from None
+    try:
+        scenario = load_scenario(_resolve(spec.scenario, base_dir))
+    except InputError as exc:
+        raise InputError(source, "scenario", f"{spec.scenario!r}: {exc}") from None
+    if spec.robot is not None:
+        try:
+            robot = load_robot(_resolve(spec.robot, base_dir))
+        except InputError as exc:
+            raise InputError(source, "robot", f"{spec.robot!r}: {exc}") from None
+        if (robot.p != scenario.robot.p or robot.platform.model.name != scenario.robot.platform.model.name):
+            raise InputError(source, "robot", f"{robot.name} ({robot.p} bases, {robot.platform.model.name} platform) does "
+                             f"not fit the scenario's start ({scenario.robot.p} bases, "
+                             f"{scenario.robot.platform.model.name} platform)")
+        import dataclasses
+
+        scenario = dataclasses.replace(scenario, robot=robot)
+    n_pose = len(scenario.robot.platform.model.pose_coords)
+    coords = ", ".join(scenario.robot.platform.model.pose_coords)
+    stations: dict[str, np.ndarray] = {}
+    for k, st in enumerate(spec.stations):
+        if st.name in stations:
+            raise InputError(source, f"stations[{k}].name", f"duplicate station name {st.name!r}")
+        if len(st.platform) != n_pose:
+            raise InputError(source, f"stations[{k}].platform", f"need {n_pose} numbers ({coords}), got {len(st.platform)}")
+        stations[st.name] = frozen_array(st.platform)
+    tasks = []
+    for k, t in enumerate(spec.tasks):
+        where = f"tasks[{k}]"
+        if (t.station is None) == (t.platform is None):
+            raise InputError(source, where, "give exactly one of station or platform")
+        if t.station is not None:
+            if t.station not in stations:
+                known = ", ".join(stations) or "none defined"
+                raise InputError(source, f"{where}.station", f"unknown station {t.station!r} (stations: {known})")
+            target = stations[t.station]
+        else:
+            if len(t.platform) != n_pose:
+                raise InputError(source, f"{where}.platform", f"need {n_pose} numbers ({coords}), got {len(t.platform)}")
+            target = frozen_array(t.platform)
+        if t.kind == "pick" and t.payload is None:
+            raise InputError(source, f"{where}.payload", "a pick needs the payload mass [kg]")
+        if t.kind != "pick" and t.payload is not None:
+            raise InputError(source, f"{where}.payload", f"only a pick takes a payload (this task is a {t.kind})")
+        tasks.append(Task(k, t.kind, target, t.station, float(t.payload or 0.0)))
+    p, tm = spec.planner, spec.timing
+    return Job(spec.name, scenario, tuple(tasks),
+               PlannerSettings(p.name, None if p.time is None else float(p.time), int(p.seed), p.objective),
+               TimingSettings(tm.method, float(tm.rate), None if tm.duration is None else float(tm.duration), bool(tm.dynamic)),
+               spec.export.dir, source)
+
+
+def load_job(path: str | Path) -> Job:
+    """Load a job file; shipped jobs can be named without a path: ``warehouse_shift``."""
+    p = Path(path)
+    if not p.exists() and not p.suffix and (JOBS_DIR / f"{p.name}.toml").exists():
+        p = JOBS_DIR / f"{p.name}.toml"
+    if not p.exists():
+        shipped = ", ".join(sorted(f.stem for f in JOBS_DIR.glob("*.toml")))
+        raise InputError(str(path), "", f"file not found (shipped jobs: {shipped or 'none'})")
+    return job_from_dict(read_toml(p), source=str(p), base_dir=p.parent)

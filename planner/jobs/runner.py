@@ -1,0 +1,164 @@
+"""Run a job: plan every task in order (each from where the last ended, the payload
+changing the required wrench set), time-parametrize, verify and export each planned task,
+and write a final report.
+
+Task k is planned as a one-way-point scenario (the job's scenario with the start moved to
+where the robot stands and ``initial_payload`` the load it carries) by
+:func:`planner.planning.multi_segment.plan_scenario`, seeded with ``seed + k``. A task that
+cannot be planned is reported with the planner's reason and skipped: the robot stays where
+it was with the load it had, and the next task starts from there. Outputs, per task, in
+``OUT/task_<k>/``: ``path.json`` and the timing stage's files; ``OUT/report.json`` and
+``OUT/report.md`` at the end (all written atomically).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path as FsPath
+from typing import Callable
+
+import numpy as np
+
+from planner.jobs.model import Job, Task
+from planner.model.robot import frozen_array
+from planner.scenario.model import Scenario, Waypoint
+
+
+@dataclass
+class TaskResult:
+    """What happened to one task (times in s, ``min_margin`` the least mu along the path)."""
+
+    index: int
+    label: str
+    status: str  # done | unplanned | timing_failed
+    reason: str = ""
+    planner: str = ""
+    planning_time: float = 0.0
+    duration: float | None = None
+    min_margin: float | None = None
+    payload: float = 0.0
+    files: list[str] = field(default_factory=list)
+    timing: dict = field(default_factory=dict)
+
+
+@dataclass
+class JobReport:
+    job: str
+    source: str
+    out: str
+    tasks: list[TaskResult]
+    wall_time: float
+
+    @property
+    def ok(self) -> bool:
+        return all(t.status == "done" for t in self.tasks)
+
+    def to_dict(self) -> dict:
+        return {"job": self.job, "source": self.source, "out": self.out, "ok": self.ok, "wall_time": self.wall_time,
+                "tasks": [dataclasses.asdict(t) for t in self.tasks]}
+
+    def markdown(self) -> str:
+        lines = [f"# Job {self.job}", "", f"From `{self.source}`; {sum(t.status == 'done' for t in self.tasks)} of "
+                 f"{len(self.tasks)} tasks done in {self.wall_time:.1f} s.", "",
+                 "| task | status | planner | planning [s] | duration [s] | min mu | files |", "|---|---|---|---|---|---|---|"]
+        for t in self.tasks:
+            dur = "-" if t.duration is None else f"{t.duration:.2f}"
+            mu = "-" if t.min_margin is None else f"{t.min_margin:.3f}"
+            status = t.status if not t.reason else f"{t.status}: {t.reason}"
+            lines.append(f"| {t.label} | {status} | {t.planner} | {t.planning_time:.2f} | {dur} | {mu} | "
+                         f"{', '.join(t.files) or '-'} |")
+        return "\n".join(lines) + "\n"
+
+
+def _atomic_text(path: FsPath, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def task_scenario(scenario: Scenario, task: Task, start, carried: float) -> Scenario:
+    """The one-way-point scenario of ``task`` from configuration ``start`` carrying
+    ``carried`` [kg]."""
+    payload = task.payload if task.kind == "pick" else (0.0 if task.kind == "place" else None)
+    wp = Waypoint(frozen_array(task.platform), payload, task.kind, None)
+    return dataclasses.replace(scenario, start=start, waypoints=(wp,), initial_payload=float(carried),
+                               transcription=None, name=f"{scenario.name}/{task.index + 1}")
+
+
+def time_and_export(scenario: Scenario, path, method: str, out_dir: FsPath, rate: float, duration, dynamic: bool) -> dict:
+    """The timing stage (planner.timing): time-parametrize, verify, export; returns
+    ``{"duration": s, "files": [...], "ok": bool, "reason": str, ...}``."""
+    from planner.timing import time_and_export as run
+
+    rep = run(scenario, path, method, out_dir, rate=rate, duration=duration, dynamic=dynamic)
+    if isinstance(rep, dict):
+        return rep
+    return {k: getattr(rep, k) for k in ("duration", "files", "ok", "reason") if hasattr(rep, k)}
+
+
+def run_job(job: Job, out: str | os.PathLike | None = None, progress: Callable[[str], None] | None = None) -> JobReport:
+    """Run ``job`` (see the module docstring); ``out`` overrides the job's export directory."""
+    from planner.planning.multi_segment import plan_scenario
+
+    say = progress or (lambda msg: print(msg, file=sys.stderr, flush=True))
+    out_dir = FsPath(out or job.out or FsPath("results") / "jobs" / job.name)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    sc = job.scenario
+    current, carried = sc.start, 0.0
+    results: list[TaskResult] = []
+    n = len(job.tasks)
+    for task in job.tasks:
+        say(f"[{task.index + 1}/{n}] {job.name}: {task.label} ...")
+        sub = task_scenario(sc, task, current, carried)
+        path = plan_scenario(sub, job.planner.name, job.planner.time, job.planner.seed + task.index, job.planner.objective)
+        res = TaskResult(task.index, task.label, "unplanned", planner=path.planner, planning_time=path.planning_time,
+                         payload=carried)
+        if not path.ok:
+            res.reason = path.reason
+            say(f"[{task.index + 1}/{n}] {job.name}: {task.label}: NOT PLANNED: {path.reason}")
+            results.append(res)
+            continue
+        tdir = out_dir / f"task_{task.index + 1:02d}"
+        tdir.mkdir(parents=True, exist_ok=True)
+        path.extra = {**path.extra, "job": job.name, "task": task.index + 1, "action": task.kind}
+        path.to_json(tdir / "path.json")
+        res.files.append(str(tdir / "path.json"))
+        res.min_margin = float(np.min(path.margins))
+        try:
+            timing = time_and_export(sub, path, job.timing.method, tdir, job.timing.rate, job.timing.duration,
+                                     job.timing.dynamic)
+        except Exception as exc:  # noqa: BLE001 - a timing failure of one task must not lose the others
+            timing = {"ok": False, "reason": f"{type(exc).__name__}: {exc}"}
+        res.timing = {k: v for k, v in timing.items() if k != "files"}
+        res.duration = timing.get("duration")
+        res.files += [str(f) for f in timing.get("files", [])]
+        if timing.get("ok", True):
+            res.status = "done"
+        else:
+            res.status = "timing_failed"
+            res.reason = str(timing.get("reason", ""))
+        # the robot did the motion (the geometric path is valid) whether or not export worked
+        current = path.states[-1].config
+        carried = task.payload if task.kind == "pick" else (0.0 if task.kind == "place" else carried)
+        dur = "-" if res.duration is None else f"{res.duration:.1f} s"
+        say(f"[{task.index + 1}/{n}] {job.name}: {task.label}: {res.status} (planned in {path.planning_time:.2f} s, "
+            f"duration {dur}, min mu {res.min_margin:.3f})")
+        results.append(res)
+    report = JobReport(job.name, job.source, str(out_dir), results, time.perf_counter() - t0)
+    _atomic_text(out_dir / "report.json", json.dumps(report.to_dict(), indent=1, default=float))
+    _atomic_text(out_dir / "report.md", report.markdown())
+    return report
+
+
+def job_files(target: str | os.PathLike) -> list[FsPath]:
+    """The job files of a batch: ``target`` itself, or every ``*.toml`` in a directory."""
+    p = FsPath(target)
+    if p.is_dir():
+        return sorted(p.glob("*.toml"))
+    return [p]

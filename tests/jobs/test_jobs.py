@@ -1,0 +1,82 @@
+"""Job files: validation errors name file, field and problem; tasks chain (start, payload);
+an unreachable task is reported and the others are still planned and exported."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from planner.errors import InputError
+from planner.jobs.loader import job_from_dict, load_job
+from planner.jobs.runner import run_job, task_scenario
+from planner.scenario.loader import SCENARIOS_DIR
+
+SCEN = str(SCENARIOS_DIR / "mopick_experiment.toml")
+
+
+def _job(**over):
+    raw = {"name": "t", "scenario": SCEN,
+           "stations": [{"name": "A", "platform": [1.6, 0.2, 0.5]}, {"name": "B", "platform": [0.4, -0.3, 0.5]}],
+           "tasks": [{"kind": "pick", "station": "A", "payload": 0.2}, {"kind": "place", "station": "B"}],
+           "planner": {"name": "RRTConnect", "time": 5.0, "seed": 3}, "timing": {"method": "toppra"}}
+    raw.update(over)
+    return raw
+
+
+def test_shipped_job_loads():
+    job = load_job("warehouse_shift")
+    assert [t.kind for t in job.tasks] == ["pick", "place", "pick", "place", "move"]
+    assert job.tasks[0].station == "A" and job.tasks[0].payload == 0.5
+
+
+@pytest.mark.parametrize("over,field,words", [
+    ({"tasks": [{"kind": "fly", "station": "A"}]}, "tasks[0].kind", "fly"),
+    ({"tasks": [{"kind": "pick", "station": "A"}]}, "tasks[0].payload", "payload mass"),
+    ({"tasks": [{"kind": "place", "station": "A", "payload": 1.0}]}, "tasks[0].payload", "only a pick"),
+    ({"tasks": [{"kind": "move", "station": "Z"}]}, "tasks[0].station", "unknown station"),
+    ({"tasks": [{"kind": "move"}]}, "tasks[0]", "exactly one of station or platform"),
+    ({"tasks": [{"kind": "move", "platform": [1.0, 2.0]}]}, "tasks[0].platform", "need 3 numbers"),
+    ({"planner": {"name": "RRTconnect"}}, "planner.name", "did you mean RRTConnect"),
+    ({"timing": {"method": "spline"}}, "timing.method", "spline"),
+    ({"scenario": "nowhere.toml"}, "scenario", "file not found"),
+    ({"tasks": []}, "tasks", ""),
+    ({"extra": 1}, "extra", "unknown field"),
+])
+def test_bad_job_files(over, field, words):
+    with pytest.raises(InputError) as err:
+        job_from_dict(_job(**over), source="job.toml")
+    assert err.value.source == "job.toml" and err.value.field == field
+    assert words in err.value.problem
+
+
+def test_task_scenario_carries_the_load():
+    job = job_from_dict(_job(), source="job.toml")
+    sc = task_scenario(job.scenario, job.tasks[1], job.scenario.start, 0.2)
+    assert sc.payloads() == [0.2]  # the place segment carries what the pick took
+    assert len(sc.waypoints) == 1 and sc.waypoints[0].payload == 0.0
+
+
+def test_unreachable_task_is_reported_and_the_others_exported(tmp_path):
+    raw = _job(tasks=[{"kind": "pick", "station": "A", "payload": 0.2},
+                      {"kind": "move", "platform": [1.0, 0.0, 3.0]},  # above the 1.2 m cable exits: unreachable
+                      {"kind": "place", "station": "B"}])
+    job = job_from_dict(raw, source="job.toml")
+    rep = run_job(job, tmp_path, progress=lambda msg: None)
+    status = [t.status for t in rep.tasks]
+    assert status == ["done", "unplanned", "done"], [(t.status, t.reason) for t in rep.tasks]
+    assert "way-point" in rep.tasks[1].reason
+    for k in (1, 3):
+        d = tmp_path / f"task_{k:02d}"
+        assert (d / "path.json").exists()
+        assert any(f.endswith(".csv") for f in rep.tasks[k - 1].files), rep.tasks[k - 1].files
+    # task 3 starts where task 1 ended (task 2 did not move the robot) and carries its load
+    p1 = json.loads((tmp_path / "task_01" / "path.json").read_text())
+    p3 = json.loads((tmp_path / "task_03" / "path.json").read_text())
+    assert np.allclose(p3["states"][0]["bases"], p1["states"][-1]["bases"])
+    assert rep.tasks[2].payload == pytest.approx(0.2)
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert [t["status"] for t in report["tasks"]] == status and not report["ok"]
+    assert (tmp_path / "report.md").read_text().count("| task ") == 3
