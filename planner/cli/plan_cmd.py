@@ -31,6 +31,13 @@ def register(sub) -> None:
     p.add_argument("--seed", type=int, default=None, metavar="N", help="random seed (default: random, recorded)")
     p.add_argument("--out", default="results/plan", metavar="DIR", help="output directory (default results/plan)")
     p.add_argument("--no-figures", action="store_true", help="write path.json only")
+    p.add_argument("--timing", default=None, choices=("cubic", "toppra", "ruckig"),
+                   help="also time-parametrize, verify and export the path with this method")
+    p.add_argument("--export", default=None, metavar="DIR",
+                   help="where --timing writes trajectory.csv/.json/.yaml (default: the --out directory)")
+    p.add_argument("--rate", type=float, default=100.0, metavar="HZ", help="export rate with --timing (default 100)")
+    p.add_argument("--duration", type=float, default=None, metavar="S", help="total time with --timing cubic")
+    p.add_argument("--dynamic", action="store_true", help="with --timing toppra: keep the wrench inside the AWS")
     p.set_defaults(func=run)
 
 
@@ -39,6 +46,8 @@ def run(args) -> int:
     from planner.scenario import load_scenario
 
     check_planner_name(args.planner)
+    if args.export is not None and args.timing is None:
+        raise InputError("--export", "", "needs --timing METHOD (cubic, toppra or ruckig)")
     if args.time is not None and not args.time > 0:
         raise InputError("--time", "", f"must be > 0 s, got {args.time}")
     if args.seed is not None and args.seed < 0:
@@ -51,6 +60,16 @@ def run(args) -> int:
     if not getattr(args, "no_figures", False) and path.states:
         plot_plan(sc, path, out / "plan.png")
         plot_margin(sc, path, out / "margin.png")
+    if path.ok and args.timing is not None:
+        from planner.timing import time_and_export
+
+        rep = time_and_export(sc, path, args.timing, FsPath(args.export or args.out), rate=args.rate,
+                              duration=args.duration, dynamic=args.dynamic)
+        print(rep.message)
+        if not rep.ok:
+            for line in rep.verification.lines()[:20]:
+                print(f"  {line}")
+            return 1
     if path.ok:
         mu = path.margins
         print(f"{sc.name}: {path.planner} seed {path.seed}: {len(sc.waypoints)} way-points, {len(path.states)} states "

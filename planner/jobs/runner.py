@@ -91,14 +91,16 @@ def task_scenario(scenario: Scenario, task: Task, start, carried: float) -> Scen
 
 
 def time_and_export(scenario: Scenario, path, method: str, out_dir: FsPath, rate: float, duration, dynamic: bool) -> dict:
-    """The timing stage (planner.timing): time-parametrize, verify, export; returns
-    ``{"duration": s, "files": [...], "ok": bool, "reason": str, ...}``."""
+    """The timing stage (:func:`planner.timing.time_and_export`: time-parametrize, verify,
+    export only what verifies); returns ``{"ok", "reason", "duration", "files", ...}``."""
     from planner.timing import time_and_export as run
 
     rep = run(scenario, path, method, out_dir, rate=rate, duration=duration, dynamic=dynamic)
-    if isinstance(rep, dict):
-        return rep
-    return {k: getattr(rep, k) for k in ("duration", "files", "ok", "reason") if hasattr(rep, k)}
+    files = list(rep.files.values()) if isinstance(rep.files, dict) else list(rep.files)
+    return {"ok": bool(rep.ok), "reason": "" if rep.ok else rep.message, "message": rep.message,
+            "duration": float(rep.timing.duration), "files": files, "samples": rep.samples,
+            "export_time": rep.export_time, "velocity_use": rep.timing.velocity.ratio,
+            "acceleration_use": rep.timing.acceleration.ratio}
 
 
 def run_job(job: Job, out: str | os.PathLike | None = None, progress: Callable[[str], None] | None = None) -> JobReport:

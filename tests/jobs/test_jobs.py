@@ -79,4 +79,5 @@ def test_unreachable_task_is_reported_and_the_others_exported(tmp_path):
     assert rep.tasks[2].payload == pytest.approx(0.2)
     report = json.loads((tmp_path / "report.json").read_text())
     assert [t["status"] for t in report["tasks"]] == status and not report["ok"]
-    assert (tmp_path / "report.md").read_text().count("| task ") == 3
+    assert (tmp_path / "report.md").read_text().count("| task 1: ") == 1
+    assert (tmp_path / "report.md").read_text().count("unplanned: ") == 1

@@ -1,0 +1,20 @@
+"""Time parametrization of planned paths and their export to controllers.
+
+Modules, one job each:
+
+* :mod:`.limits` - joint limits (robot file velocities, documented acceleration/jerk defaults);
+* :mod:`.joint_space` - configurations to actuators (cable lengths and derivatives, bases,
+  wheels, winches);
+* :mod:`.dynamics` - the wrench the cables supply to a moving platform;
+* :mod:`.geometric` - the smooth, validated rest-to-rest pieces a method follows;
+* :mod:`.trajectory` - timed pieces and their evaluation; :mod:`.scaling` - uniform slow-down;
+* :mod:`.cubic`, :mod:`.toppra_param`, :mod:`.ruckig_param` - the three parametrizations;
+* :mod:`.report` - duration and the largest velocity/acceleration/jerk against the limits;
+* :mod:`.samples` - samples at a rate with TDA tensions and margins;
+* :mod:`.pipeline` - :func:`time_and_export` (timing, verification, export).
+"""
+
+from planner.timing.limits import JointLimits, default_limits
+from planner.timing.pipeline import METHODS, ExportReport, time_and_export, time_path
+
+__all__ = ["JointLimits", "default_limits", "METHODS", "ExportReport", "time_and_export", "time_path"]

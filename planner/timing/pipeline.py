@@ -1,0 +1,186 @@
+"""Timing, verification and export in one call (``mcdpr time`` and ``mcdpr plan --timing``).
+
+:func:`time_path` builds the geometric path (smooth validated pieces for ``cubic`` and
+``toppra``, the planned straight edges for ``ruckig``: :mod:`planner.timing.geometric`) and
+times it. :func:`time_and_export` then samples it at the export rate (tensions from the TDA,
+margins), writes ``trajectory.csv``, ``.json`` and ``.yaml`` into a temporary directory,
+verifies the written JSON with :mod:`planner.verify` and moves the three files into place only
+when it passes (or with ``force``, marked unverified in the JSON's metadata): every
+trajectory the project exports passes the verifier.
+"""
+
+from __future__ import annotations
+
+import os
+import platform as _platform
+import shutil
+import time
+from dataclasses import dataclass, field
+from pathlib import Path as FsPath
+
+from planner.errors import InputError
+from planner.planning.path import Path
+from planner.scenario.model import Scenario
+from planner.timing.geometric import GeometricPath, build_geometric_path, polyline_path
+from planner.timing.limits import JointLimits, default_limits
+from planner.timing.report import TimingReport
+from planner.timing.trajectory import Trajectory
+
+METHODS = ("cubic", "toppra", "ruckig")
+
+
+def check_method(method: str) -> str:
+    if method not in METHODS:
+        raise InputError("--method", "", f"unknown parametrization {method!r} (one of {', '.join(METHODS)})")
+    return method
+
+
+def time_path(scenario: Scenario, path: Path, method: str, duration: float | None = None, dynamic: bool = False,
+              limits: JointLimits | None = None, dynamic_margin: float | None = None,
+              source: str = "path") -> tuple[Trajectory, TimingReport, GeometricPath]:
+    """Time ``path`` with ``method`` (cubic | toppra | ruckig). ``duration`` [s]: the total
+    time (cubic) or a slower-than-optimal total time (toppra, ruckig); ``dynamic`` adds the
+    wrench constraint (toppra only), kept ``dynamic_margin`` inside the available wrench set
+    (default a tenth of the scenario's margin_min)."""
+    check_method(method)
+    if dynamic and method != "toppra":
+        raise InputError("--dynamic", "", f"the dynamic constraint is a toppra option, not {method}")
+    if duration is not None and not duration > 0:
+        raise InputError("--duration", "", f"must be > 0 s, got {duration}")
+    limits = default_limits(scenario.robot) if limits is None else limits
+    payloads = scenario.payloads()
+    if method == "ruckig":
+        from planner.timing.ruckig_param import ruckig_trajectory
+
+        geo = polyline_path(scenario, path, source=source)
+        traj, rep = ruckig_trajectory(geo, limits, payloads, duration)
+    else:
+        geo = build_geometric_path(scenario, path, source=source)
+        if method == "cubic":
+            from planner.timing.cubic import cubic_trajectory
+
+            traj, rep = cubic_trajectory(geo, limits, payloads, duration)
+        else:
+            from planner.timing.toppra_param import toppra_trajectory
+
+            margin = 0.1 * scenario.planning.margin_min if dynamic_margin is None else float(dynamic_margin)
+            traj, rep = toppra_trajectory(geo, limits, payloads, dynamic, margin, duration)
+    if geo.failures:
+        rep.notes.append("geometric path: " + "; ".join(geo.failures))
+    return traj, rep, geo
+
+
+def versions() -> dict:
+    from importlib.metadata import PackageNotFoundError, version
+
+    out = {"python": _platform.python_version()}
+    for pkg in ("mcdpr-planner", "numpy", "scipy", "toppra", "ruckig", "numba"):
+        try:
+            out[pkg] = version(pkg)
+        except PackageNotFoundError:
+            out[pkg] = None
+    return out
+
+
+@dataclass
+class ExportReport:
+    """``ok``: verified and written; ``timing`` and ``verification`` reports; ``files`` the
+    paths written (empty when nothing was); ``export_time`` [s] of sampling (TDA included)
+    and writing; ``verify_time`` [s]; ``samples``; ``message`` one line."""
+
+    ok: bool
+    method: str
+    timing: TimingReport
+    verification: object
+    files: dict
+    export_time: float
+    verify_time: float
+    samples: int
+    message: str
+    geometric: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        return {"ok": self.ok, "method": self.method, "timing": self.timing.to_dict(),
+                "verification": self.verification.to_dict(), "files": self.files, "export_time": self.export_time,
+                "verify_time": self.verify_time, "samples": self.samples, "message": self.message,
+                "geometric": self.geometric}
+
+
+def metadata(scenario: Scenario, path: Path, method: str, rate: float, duration, dynamic: bool,
+             limits: JointLimits, rep: TimingReport, geo: GeometricPath, traj: Trajectory) -> dict:
+    return {
+        "robot": {"name": scenario.robot.name, "source": scenario.robot.source},
+        "scenario": {"name": scenario.name, "source": scenario.source},
+        "planner": {"name": path.planner, "seed": path.seed, "status": path.status, "objective": path.objective,
+                    "states": len(path.states)},
+        "seed": path.seed,
+        "parametrization": {"method": method, "rate": rate, "requested_duration": duration, "dynamic": dynamic,
+                            "dynamic_margin": traj.info.get("dynamic_margin"), "pieces": len(geo.pieces),
+                            "stops_at_planned_states": list(map(int, geo.splits)),
+                            "aligned_heading_bases": [scenario.robot.bases[j].name for j in geo.aligned]},
+        "limits": limits.to_dict(),
+        "duration": traj.duration,
+        "timing": rep.to_dict(),
+        "versions": versions(),
+        "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+    }
+
+
+def time_and_export(scenario: Scenario, path: Path, method: str, out_dir, rate: float = 100.0,
+                    duration: float | None = None, dynamic: bool = False, *, limits: JointLimits | None = None,
+                    force: bool = False, figures: bool = False, verify_options=None) -> ExportReport:
+    """Time ``path``, sample it every ``1 / rate`` s, verify and write ``trajectory.csv``,
+    ``trajectory.json`` and ``trajectory.yaml`` into ``out_dir`` (see the module docstring).
+    With ``figures`` also ``trajectory.png`` (joint positions, velocities against limits,
+    tensions and normalised ZMP)."""
+    import json
+
+    from planner.export.atomic import write_text_atomic
+    from planner.export.writers import write_all
+    from planner.timing.samples import sample_trajectory
+    from planner.verify import verify_file
+
+    if not rate > 0:
+        raise InputError("--rate", "", f"must be > 0 Hz, got {rate}")
+    limits = default_limits(scenario.robot) if limits is None else limits
+    traj, rep, geo = time_path(scenario, path, method, duration, dynamic, limits)
+    t0 = time.perf_counter()
+    samples = sample_trajectory(scenario, traj, rate)
+    meta = metadata(scenario, path, method, rate, duration, dynamic, limits, rep, geo, traj)
+    out = FsPath(out_dir)
+    existed = out.exists()
+    tmp = out / f".trajectory.tmp{os.getpid()}"
+    files = write_all(scenario.robot, samples, meta, tmp)
+    export_time = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    ver = verify_file(files["json"], scenario, verify_options)
+    verify_time = time.perf_counter() - t1
+    written: dict = {}
+    geo_info = {"pieces": len(geo.pieces), "failures": list(geo.failures or []), "stops": list(map(int, geo.splits))}
+    try:
+        if ver.ok or force:
+            meta["verification"] = {"passed": ver.ok, "violations": len(ver.violations),
+                                    "first": ver.lines(10), "checked_points": ver.checked, "worst": ver.worst}
+            doc = json.loads(FsPath(files["json"]).read_text(encoding="utf-8"))
+            doc["metadata"] = meta
+            write_text_atomic(files["json"], json.dumps(doc, separators=(",", ":"), allow_nan=False))
+            out.mkdir(parents=True, exist_ok=True)
+            for kind, f in files.items():
+                dst = out / FsPath(f).name
+                os.replace(f, dst)
+                written[kind] = str(dst)
+            if figures:
+                from planner.export.figures import plot_trajectory
+
+                written["png"] = str(plot_trajectory(scenario, written["json"], out / "trajectory.png"))
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+        if not written and not existed and out.exists() and not any(out.iterdir()):
+            out.rmdir()  # nothing exported: leave no empty directory behind
+    if ver.ok:
+        msg = f"{rep.summary()}; verified ({ver.checked} points); wrote {out}/trajectory.csv|json|yaml"
+    elif force:
+        msg = f"{rep.summary()}; VERIFICATION FAILED ({len(ver.violations)} violations), written anyway (--force)"
+    else:
+        msg = f"{rep.summary()}; VERIFICATION FAILED ({len(ver.violations)} violations): nothing written"
+    return ExportReport(ver.ok, method, rep, ver, written, export_time, verify_time, len(samples), msg, geo_info)
