@@ -9,7 +9,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError
 
 from planner.errors import InputError
-from planner.model.loader import Finite, _first_error, load_robot, read_toml
+from planner.model.loader import Finite, _first_error, load_robot, read_toml, shipped_file
 from planner.model.robot import frozen_array
 from planner.jobs.model import Job, PlannerSettings, Task, TimingSettings
 from planner.scenario import load_scenario
@@ -138,10 +138,5 @@ def job_from_dict(raw: dict, source: str = "<memory>", base_dir: Path | None = N
 
 def load_job(path: str | Path) -> Job:
     """Load a job file; shipped jobs can be named without a path: ``warehouse_shift``."""
-    p = Path(path)
-    if not p.exists() and not p.suffix and (JOBS_DIR / f"{p.name}.toml").exists():
-        p = JOBS_DIR / f"{p.name}.toml"
-    if not p.exists():
-        shipped = ", ".join(sorted(f.stem for f in JOBS_DIR.glob("*.toml")))
-        raise InputError(str(path), "", f"file not found (shipped jobs: {shipped or 'none'})")
+    p = shipped_file(path, JOBS_DIR, "jobs")
     return job_from_dict(read_toml(p), source=str(p), base_dir=p.parent)

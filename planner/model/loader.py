@@ -321,19 +321,25 @@ def read_json(path: str | Path):
 
 def load_robot(path: str | Path) -> Robot:
     """Load a robot file (TOML). Shipped robots can be named without a path: ``mopick``."""
-    p = resolve_robot_path(path)
-    if not p.exists():
-        shipped = ", ".join(sorted(f.stem for f in ROBOTS_DIR.glob("*.toml")))
-        raise InputError(str(path), "", f"file not found (shipped robots: {shipped})")
+    p = shipped_file(path, ROBOTS_DIR, "robots")
     return robot_from_dict(read_toml(p), source=str(p))
+
+
+def shipped_file(path: str | Path, directory: Path, kind: str) -> Path:
+    """``path`` if it exists, else ``directory/<name>.toml`` for a bare name (no suffix)
+    that is shipped there; otherwise an InputError listing the shipped ``kind``."""
+    p = Path(path)
+    if not p.exists() and not p.suffix and (directory / f"{p.name}.toml").exists():
+        p = directory / f"{p.name}.toml"
+    if not p.exists():
+        shipped = ", ".join(sorted(f.stem for f in directory.glob("*.toml")))
+        raise InputError(str(path), "", f"file not found (shipped {kind}: {shipped or 'none'})")
+    return p
 
 
 ROBOTS_DIR = Path(__file__).resolve().parents[2] / "environments" / "robots"
 
 
 def resolve_robot_path(path: str | Path) -> Path:
-    p = Path(path)
-    if p.exists() or p.suffix:
-        return p
-    shipped = ROBOTS_DIR / f"{p.name}.toml"
-    return shipped if shipped.exists() else p
+    """The robot file ``path`` names (see :func:`shipped_file`)."""
+    return shipped_file(path, ROBOTS_DIR, "robots")

@@ -11,7 +11,7 @@ from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError, fiel
 
 from planner.errors import InputError
 from planner.model.config import Configuration
-from planner.model.loader import Finite, Vec2, Vec3, _first_error, load_robot, read_toml
+from planner.model.loader import Finite, Vec2, Vec3, _first_error, load_robot, read_toml, shipped_file
 from planner.model.robot import frozen_array
 from planner.scenario.model import Box, Cylinder, PlanningSettings, Scenario, TranscriptionSettings, Waypoint
 
@@ -216,10 +216,5 @@ def _inside_floor(floor: np.ndarray, bases: np.ndarray, source: str, fld: str) -
 
 def load_scenario(path: str | Path) -> Scenario:
     """Load a scenario file. Shipped scenarios can be named without a path: ``mopick_test``."""
-    p = Path(path)
-    if not p.exists() and not p.suffix and (SCENARIOS_DIR / f"{p.name}.toml").exists():
-        p = SCENARIOS_DIR / f"{p.name}.toml"
-    if not p.exists():
-        shipped = ", ".join(sorted(f.stem for f in SCENARIOS_DIR.glob("*.toml")))
-        raise InputError(str(path), "", f"file not found (shipped scenarios: {shipped or 'none'})")
+    p = shipped_file(path, SCENARIOS_DIR, "scenarios")
     return scenario_from_dict(read_toml(p), source=str(p), base_dir=p.parent)
