@@ -109,6 +109,18 @@ def sphere_hits(sh, c, r) -> bool:
     return er * er + ez * ez <= (r + SLACK) ** 2
 
 
+@njit(cache=True, inline="always")
+def _clip(s, d, lo, hi, t0, t1):
+    """[t0, t1] cut to where s + t d lies in [lo, hi] (empty: t0 > t1)."""
+    if abs(d) < 1e-15:
+        return (t0, t1) if lo <= s <= hi else (1.0, 0.0)
+    ta = (lo - s) / d
+    tb = (hi - s) / d
+    if ta > tb:
+        ta, tb = tb, ta
+    return max(t0, ta), min(t1, tb)
+
+
 @njit(cache=True)
 def segment_hits(sh, p0, p1, r) -> bool:
     """Whether the segment p0-p1 thickened by r may meet obstacle ``sh`` (conservative:
@@ -122,35 +134,15 @@ def segment_hits(sh, p0, p1, r) -> bool:
         half = (sh[4] + r, sh[5] + r, sh[6] + r)
         t0, t1 = 0.0, 1.0
         for k in range(3):
-            if abs(d[k]) < 1e-15:
-                if abs(s0[k]) > half[k]:
-                    return False
-                continue
-            ta = (-half[k] - s0[k]) / d[k]
-            tb = (half[k] - s0[k]) / d[k]
-            if ta > tb:
-                ta, tb = tb, ta
-            t0 = max(t0, ta)
-            t1 = min(t1, tb)
+            t0, t1 = _clip(s0[k], d[k], -half[k], half[k], t0, t1)
             if t0 > t1:
                 return False
         return True
     # cylinder: clip to the slab zmin - r <= z <= zmax + r, then the distance in plan
     zlo, zhi = sh[3] - r, sh[5] + r
-    t0, t1 = 0.0, 1.0
-    dz = p1[2] - p0[2]
-    if abs(dz) < 1e-15:
-        if p0[2] < zlo or p0[2] > zhi:
-            return False
-    else:
-        ta = (zlo - p0[2]) / dz
-        tb = (zhi - p0[2]) / dz
-        if ta > tb:
-            ta, tb = tb, ta
-        t0 = max(t0, ta)
-        t1 = min(t1, tb)
-        if t0 > t1:
-            return False
+    t0, t1 = _clip(p0[2], p1[2] - p0[2], zlo, zhi, 0.0, 1.0)
+    if t0 > t1:
+        return False
     ax, ay = p0[0] + t0 * (p1[0] - p0[0]) - sh[1], p0[1] + t0 * (p1[1] - p0[1]) - sh[2]
     bx, by = p0[0] + t1 * (p1[0] - p0[0]) - sh[1], p0[1] + t1 * (p1[1] - p0[1]) - sh[2]
     ex, ey = bx - ax, by - ay
