@@ -214,9 +214,10 @@ def path_is_valid(checker: ValidityChecker, configs) -> str:
 def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float | None = None,
          seed: int | None = None, objective: str = "length", simplify: bool = True,
          hold_symmetric_yaw: bool = True, flat: bool = True, range_: float | None = DEFAULT_RANGE,
-         checker: ValidityChecker | None = None, relative: bool = True) -> Path:
+         checker: ValidityChecker | None = None, relative: bool = True, num_samples: int | None = None) -> Path:
     """Plan one segment; a failure comes back as a Path with ``status='failed'`` and the
-    reason. Unknown planner or objective names and planners that cannot run on the space
+    reason. ``num_samples`` sets the batch size of the planners that sample one batch
+    first (FMT, BFMT; OMPL's default 1000). Unknown planner or objective names and planners that cannot run on the space
     raise :class:`InputError` (``PlannerUnsupported``)."""
     sc = problem.scenario
     robot = sc.robot
@@ -296,6 +297,8 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
     pl = planner_class(planner_name)(si)
     if range_ is not None and hasattr(pl, "setRange"):
         pl.setRange(float(range_))
+    if num_samples is not None and hasattr(pl, "setNumSamples"):
+        pl.setNumSamples(int(num_samples))
     ss.setPlanner(pl)
     checks0 = checker.checks
     remaining = max(t_budget - t_goal, 0.05)

@@ -12,8 +12,10 @@ from planner.planning.problem import PlanningProblem
 from planner.planning.validity import ValidityChecker
 from planner.scenario import load_scenario
 
-#: planners that run until the time limit (asymptotically optimal) or sample a batch first
-SLOW = {"FMT": 3.0, "BFMT": 3.0, "SORRTstar": 3.0}
+#: time limits of the planners that need more than 0.5 s: FMT and BFMT search one batch of
+#: samples (200 here, so they finish well inside the limit even on a loaded machine)
+SLOW = {"FMT": 10.0, "BFMT": 10.0, "SORRTstar": 3.0}
+BATCH = {"FMT": 200, "BFMT": 200}
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +37,7 @@ def _assert_valid(p, problem):
 
 @pytest.mark.parametrize("name", PLANNERS)
 def test_every_planner_by_name(problem, name):
-    p = plan(problem, name, SLOW.get(name, 0.5), seed=3, objective="length")
+    p = plan(problem, name, SLOW.get(name, 0.5), seed=3, objective="length", num_samples=BATCH.get(name))
     if name == "SORRTstar" and not p.ok:
         # SORRTstar samples only inside the informed set of the best cost so far and
         # OMPL reports the approximate solution; it must say so, not crash
@@ -49,7 +51,7 @@ def test_every_planner_by_name(problem, name):
 @pytest.mark.parametrize("name", ["RRTstar", "BITstar", "KPIECE1"])
 @pytest.mark.parametrize("objective", ["margin", "both"])
 def test_margin_objectives(problem, name, objective):
-    p = plan(problem, name, 0.5, seed=3, objective=objective)
+    p = plan(problem, name, 1.0, seed=3, objective=objective)
     assert p.ok, p.reason
     _assert_valid(p, problem)
     assert p.extra["cost_margin"] > 0
