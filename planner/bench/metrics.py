@@ -1,0 +1,170 @@
+"""Per-run measurements of a planned path, computed independently of the planner that made
+it: lengths from the states, the capacity margin re-evaluated densely along the path with
+the fast evaluator, and a re-check of every state and edge with the project's
+:class:`~planner.planning.validity.ValidityChecker` (each segment with its own payload).
+
+Path states are joined by straight edges in configuration space (the planners' edge
+model, :func:`planner.planning.validity.interpolate`), so lengths are polyline lengths.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.model.config import Configuration
+from planner.planning.path import Path
+from planner.planning.validity import ValidityChecker, interpolate
+from planner.scenario.model import Scenario
+
+LINEAR = ("x", "y", "z")
+
+
+@dataclass(frozen=True)
+class Lengths:
+    """``platform`` [m] length of the platform's position polyline; ``platform_rotation``
+    [rad] summed absolute change of its angular coordinates (None for point platforms);
+    ``bases`` [m] summed length of every base's x-y polyline."""
+
+    platform: float
+    platform_rotation: float | None
+    bases: float
+
+
+def path_lengths(scenario: Scenario, path: Path) -> Lengths:
+    coords = scenario.robot.platform.model.pose_coords
+    lin = [k for k, c in enumerate(coords) if c in LINEAR]
+    ang = [k for k, c in enumerate(coords) if c not in LINEAR]
+    if len(path.states) < 2:
+        return Lengths(0.0, 0.0 if ang else None, 0.0)
+    P = np.array([np.asarray(s.platform, dtype=float) for s in path.states])
+    B = np.array([np.asarray(s.bases, dtype=float) for s in path.states])
+    dP = np.diff(P, axis=0)
+    plat = float(np.linalg.norm(dP[:, lin], axis=1).sum())
+    rot = float(np.abs(dP[:, ang]).sum()) if ang else None
+    bases = float(np.linalg.norm(np.diff(B[:, :, :2], axis=0), axis=2).sum())
+    return Lengths(plat, rot, bases)
+
+
+class SegmentCheckers:
+    """One :class:`ValidityChecker` per segment payload of a scenario (built on demand)."""
+
+    def __init__(self, scenario: Scenario):
+        self.scenario = scenario
+        self.payloads = scenario.payloads()
+        self._by_payload: dict[float, ValidityChecker] = {}
+
+    def __call__(self, segment: int) -> ValidityChecker:
+        payload = float(self.payloads[min(max(int(segment), 0), len(self.payloads) - 1)])
+        if payload not in self._by_payload:
+            self._by_payload[payload] = ValidityChecker(self.scenario, payload)
+        return self._by_payload[payload]
+
+
+def _edges(path: Path):
+    """(k, state k-1, state k) for every edge; the edge belongs to state k's segment."""
+    for k in range(1, len(path.states)):
+        yield k, path.states[k - 1], path.states[k]
+
+
+def dense_margins(scenario: Scenario, path: Path, checkers: SegmentCheckers | None = None) -> np.ndarray:
+    """Capacity margin at every state and at samples along every edge, spaced as the
+    validity checker samples edges (no robot point moves more than 2 x clearance between
+    samples), each with its segment's payload; shape (K,)."""
+    checkers = checkers or SegmentCheckers(scenario)
+    if not path.states:
+        return np.zeros(0)
+    first = path.states[0]
+    out = [checkers(first.segment).margin(first.config)]
+    for _, s0, s1 in _edges(path):
+        chk = checkers(s1.segment)
+        c0, c1 = s0.config, s1.config
+        n = chk.samples(c0, c1)
+        poses, bases = interpolate(c0, c1, np.linspace(0.0, 1.0, n + 1)[1:])
+        for q in range(n):
+            out.append(chk.margin(Configuration(poses[q], bases[q])))
+    return np.asarray(out, dtype=float)
+
+
+def verify_path(scenario: Scenario, path: Path, checkers: SegmentCheckers | None = None) -> str:
+    """'' when every state and every edge of ``path`` passes the validity checker of its
+    segment (collision, cable lengths, capacity margin >= margin_min), else what failed.
+    Also checks that the path starts at the scenario's start and reaches every way-point's
+    platform pose."""
+    checkers = checkers or SegmentCheckers(scenario)
+    if not path.states:
+        return "path has no states"
+    start = np.asarray(scenario.start.platform, dtype=float)
+    if not np.allclose(path.states[0].platform, start, atol=1e-6):
+        return "path does not start at the scenario's start pose"
+    for i, s in enumerate(path.states):
+        chk = checkers(s.segment)
+        if not chk(s.config):
+            v = chk.explain(s.config)
+            return f"state {i} (segment {s.segment + 1}) invalid: {v.reason} {v.detail}".strip()
+    for k, s0, s1 in _edges(path):
+        if not checkers(s1.segment).motion(s0.config, s1.config):
+            return f"edge {k - 1}-{k} (segment {s1.segment + 1}) invalid"
+    for j, wp in enumerate(scenario.waypoints):
+        last = [s for s in path.states if s.segment == j]
+        if not last:
+            return f"no state reaches way-point {j + 1}"
+        if not np.allclose(last[-1].platform, wp.platform, atol=1e-3):
+            return (f"segment {j + 1} ends at {np.round(last[-1].platform, 4).tolist()}, not at way-point "
+                    f"{j + 1} {np.round(np.asarray(wp.platform), 4).tolist()}")
+    return ""
+
+
+#: failure categories (the ``failure_reason`` enum of the OMPL log); the full text is kept
+FAILURES = ("none", "time limit", "invalid start", "no valid goal layout", "not converged",
+            "failed verification", "planner error", "other", "unsupported")
+#: OMPL PlannerStatus values (ompl::base::PlannerStatus::StatusType) used for the runs
+STATUS_EXACT, STATUS_TIMEOUT, STATUS_INVALID_START, STATUS_INVALID_GOAL, STATUS_CRASH, STATUS_UNKNOWN = 6, 4, 1, 2, 7, 0
+
+_PATTERNS = (
+    ("invalid start", re.compile(r"start (configuration )?(is invalid|lies outside)", re.I)),
+    ("no valid goal layout", re.compile(r"no valid (base )?layout|no valid goal|goal .*invalid|unreachable", re.I)),
+    ("time limit", re.compile(r"time limit|found no path in|timeout|User_Requested_Stop|Maximum_CpuTime|"
+                              r"Maximum_WallTime", re.I)),
+    ("not converged", re.compile(r"IPOPT|Infeasible_Problem|Restoration_Failed|Maximum_Iterations|"
+                                 r"converge|check:", re.I)),
+    ("planner error", re.compile(r"\braised\b|Error:", re.I)),
+)
+
+
+def failure_category(status: str, reason: str, verified: bool | None) -> str:
+    """One of :data:`FAILURES` for a run (``status`` exact/failed/error, ``reason`` the
+    planner's text, ``verified`` the re-check's verdict)."""
+    if status == "error":
+        return "planner error"
+    if status == "unsupported":
+        return "unsupported"
+    if status == "exact":
+        return "none" if verified is not False else "failed verification"
+    for name, pat in _PATTERNS:
+        if pat.search(reason or ""):
+            return name
+    return "other"
+
+
+def ompl_status(category: str) -> int:
+    """The OMPL PlannerStatus value standing for a failure category."""
+    return {"none": STATUS_EXACT, "time limit": STATUS_TIMEOUT, "invalid start": STATUS_INVALID_START,
+            "no valid goal layout": STATUS_INVALID_GOAL, "planner error": STATUS_CRASH,
+            "failed verification": STATUS_EXACT}.get(category, STATUS_UNKNOWN)
+
+
+def validity_checks(path: Path) -> tuple[int | None, int | None]:
+    """(full validity checks, state checks) the planner reports: OMPL planners per segment
+    (``full_checks``: states and edge samples through the checker; ``state_checks``: OMPL's
+    state validity calls), the iterative planner in total (``validity_checks``); None where
+    the planner does not report them (the transcription planner checks no states)."""
+    ex = path.extra or {}
+    segs = [s for s in ex.get("segments", []) if isinstance(s, dict)]
+    full = [s["full_checks"] for s in segs if "full_checks" in s]
+    state = [s["state_checks"] for s in segs if "state_checks" in s]
+    n_full = int(sum(full)) if full else (int(ex["validity_checks"]) if "validity_checks" in ex else None)
+    n_state = int(sum(state)) if state else None
+    return n_full, n_state

@@ -1,0 +1,70 @@
+"""The record of one finished run (a flat JSON object) and its storage: one file per run,
+``OUT/runs/<run id>.json``, written atomically (temporary file, then ``os.replace``), so
+an interrupted benchmark keeps every finished run and never a half-written one.
+
+Record fields: ``id``, ``scenario`` (key), ``scenario_name``, ``scenario_ref``,
+``scenario_sha256``, ``planner``, ``seed``, ``time_budget`` [s], ``objective``;
+``status`` (``exact``, ``failed``, ``unsupported``: the planner cannot run on this
+scenario, ``error``: it raised), ``solved`` (the planner returned an exact path),
+``verified`` (the re-check passed; None when unsolved), ``verify_problem``;
+``planning_time`` [s] (the planner's own clock), ``wall_time`` [s] (the whole run in the
+worker, measurements included), ``platform_length`` [m], ``platform_rotation`` [rad],
+``bases_length`` [m], ``margin_min``/``margin_mean`` (dense along the path),
+``margin_min_states`` (at the path's states as the planner reported them), ``n_states``,
+``segments``, ``segments_solved``, ``validity_checks``, ``state_checks``,
+``toppra_duration`` [s] and ``toppra_note``, ``failure`` (a category of
+:data:`planner.bench.metrics.FAILURES`), ``reason`` (the planner's text), ``host``,
+``pid``, ``python``, ``path_file``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+#: fields that depend on the machine's speed or on where the run ran; every other field is
+#: a function of the run's spec for deterministic planners (RRTConnect, RRT, KPIECE1, ...)
+VOLATILE = ("planning_time", "wall_time", "metrics_time", "host", "pid", "python", "path_file")
+
+
+def comparable(record: dict) -> dict:
+    """The record without :data:`VOLATILE` fields (what must agree between executors)."""
+    return {k: v for k, v in record.items() if k not in VOLATILE}
+
+
+def runs_dir(out: Path) -> Path:
+    return Path(out) / "runs"
+
+
+def write_atomic(path: Path, text: str) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    with open(tmp, "w", encoding="utf-8") as f:
+        f.write(text)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+    return path
+
+
+def save_record(out: Path, record: dict) -> Path:
+    return write_atomic(runs_dir(out) / f"{record['id']}.json", json.dumps(record, indent=1, sort_keys=True))
+
+
+def load_records(out: Path) -> dict[str, dict]:
+    """Every stored record of ``out`` by run id (unreadable files, e.g. from an older
+    format, are skipped: their runs are done again)."""
+    d = runs_dir(out)
+    found: dict[str, dict] = {}
+    if not d.is_dir():
+        return found
+    for f in sorted(d.glob("*.json")):
+        try:
+            rec = json.loads(f.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            continue
+        if isinstance(rec, dict) and rec.get("id") == f.stem:
+            found[f.stem] = rec
+    return found

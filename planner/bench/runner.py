@@ -1,0 +1,223 @@
+"""Run a benchmark and write its results.
+
+``run_benchmark(request, out, executor)`` runs every run of ``request`` that ``out`` does
+not hold yet (a finished run is stored as soon as it returns, see
+:mod:`planner.bench.record`; starting again resumes), then ``write_reports`` turns the
+stored runs into:
+
+* ``OUT/logs/<scenario>_t<budget>.log``: one OMPL-format log per scenario and budget;
+* ``OUT/benchmark.db``: the SQLite database of all logs by OMPL's ``ompl_benchmark_statistics``
+  (open it in Planner Arena);
+* ``OUT/summary.md``, ``OUT/summary.csv``; ``OUT/figures/*.png``;
+* ``OUT/bench.json``: the request, seeds, environment (package versions, CPU) and counts.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from planner.bench import environment as envmod
+from planner.bench.execute import execute_run
+from planner.bench.ompl_log import Experiment, log_text
+from planner.bench.progress import Progress
+from planner.bench.record import load_records, save_record, write_atomic
+from planner.bench.spec import BenchRequest, RunSpec, fmt_time, is_ompl
+
+
+@dataclass
+class BenchOutcome:
+    """``executed`` runs this call, ``skipped`` (already stored), every ``records`` of the
+    request (stored order: request order), the report ``files``."""
+
+    executed: int
+    skipped: int
+    records: list[dict]
+    files: dict[str, object] = field(default_factory=dict)
+    wall_time: float = 0.0
+
+
+def pending(specs: list[RunSpec], stored: dict[str, dict]) -> list[RunSpec]:
+    """The runs without a stored record made from the same scenario file."""
+    return [s for s in specs
+            if not (s.run_id in stored and stored[s.run_id].get("scenario_sha256") == s.scenario_sha256)]
+
+
+def run_benchmark(request: BenchRequest, out, executor, progress: bool = True,
+                  on_record: Callable[[dict], None] | None = None, report: bool = True,
+                  title: str | None = None) -> BenchOutcome:
+    """Run what is missing of ``request`` into ``out`` with ``executor``
+    (:mod:`planner.bench.executors`), then write the reports (unless ``report=False``).
+    ``on_record`` is called after each stored record. Interrupting (KeyboardInterrupt)
+    keeps every stored run."""
+    import time
+
+    out = Path(out)
+    specs = request.run_specs()
+    out.mkdir(parents=True, exist_ok=True)
+    stored = load_records(out)
+    todo = pending(specs, stored)
+    env = envmod.environment(executor.describe())
+    env["command"] = command_line(request, out, _workers_option(executor))
+    manifest = _read_manifest(out)
+    inv = {"started": env["date"], "finished": None, "executed": 0, "skipped": len(specs) - len(todo),
+           "interrupted": True, "environment": env}
+    manifest["invocations"].append(inv)
+    _write_manifest(out, manifest, request, len(specs), len(specs) - len(todo), env["command"])
+    bar = Progress(len(todo), len(specs) - len(todo), enabled=progress)
+    t0 = time.perf_counter()
+    executed = 0
+    try:
+        for _, rec in executor.map_unordered(execute_run, todo):
+            path = rec.pop("path", None)
+            if path is not None:
+                name = f"{rec['id']}.path.json"
+                write_atomic(out / "paths" / name, json.dumps(path, indent=1))
+                rec["path_file"] = f"paths/{name}"
+            save_record(out, rec)
+            executed += 1
+            bar.update(rec)
+            if on_record is not None:
+                on_record(rec)
+        inv["interrupted"] = False
+    finally:
+        bar.close()
+        executor.close()
+        inv.update(executed=executed, wall_time=time.perf_counter() - t0, load_average_end=envmod.load_average(),
+                   finished=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"))
+        n_done = sum(1 for s in specs if s.run_id in load_records(out))
+        _write_manifest(out, manifest, request, len(specs), n_done, env["command"])
+    stored = load_records(out)
+    records = [stored[s.run_id] for s in specs if s.run_id in stored]
+    outcome = BenchOutcome(executed, len(specs) - len(todo), records, wall_time=time.perf_counter() - t0)
+    if report:
+        ran = [i for i in manifest["invocations"] if i.get("executed")]
+        outcome.files = write_reports(out, request, records, ran[-1]["environment"] if ran else env, title or out.name)
+    return outcome
+
+
+def command_line(request: BenchRequest, out, workers: str = "") -> str:
+    """The ``mcdpr bench`` command that makes (or resumes) this benchmark."""
+    parts = ["mcdpr", "bench", *request.scenarios, "--planners", ",".join(request.planners),
+             "--runs", str(request.runs), "--time", ",".join(fmt_time(t) for t in request.times)]
+    if request.seed != 1:
+        parts += ["--seed", str(request.seed)]
+    if request.objective != "length":
+        parts += ["--objective", request.objective]
+    if not request.toppra:
+        parts.append("--no-toppra")
+    if request.save_paths:
+        parts.append("--save-paths")
+    if workers:
+        parts.append(workers)
+    return " ".join([*parts, "--out", str(out)])
+
+
+def _workers_option(executor) -> str:
+    n = getattr(executor, "workers", 1)
+    if hasattr(executor, "address"):
+        return f"--cluster {executor.address}"
+    return f"--workers {n}" if n != 1 else ""
+
+
+def _read_manifest(out: Path) -> dict:
+    try:
+        m = json.loads((out / "bench.json").read_text(encoding="utf-8"))
+        if isinstance(m, dict) and isinstance(m.get("invocations"), list):
+            return m
+    except (OSError, ValueError):
+        pass
+    return {"invocations": []}
+
+
+def _write_manifest(out: Path, manifest: dict, request: BenchRequest, total: int, done: int, command: str) -> None:
+    """OUT/bench.json: the request, seeds, counts, the command, and every invocation (start,
+    end, runs executed, environment: package versions, CPU, load)."""
+    manifest.update({
+        "request": request.to_dict(), "seeds": request.seeds, "runs_total": total, "runs_done": done,
+        "command": command,
+        "time_budget_meaning": "OMPL planners: time limit per segment [s]; iterative, transcription, hybrid: "
+                               "their time limit [s]",
+    })
+    order = ["request", "seeds", "runs_total", "runs_done", "command", "time_budget_meaning", "invocations"]
+    write_atomic(out / "bench.json", json.dumps({k: manifest[k] for k in order}, indent=1))
+
+
+def _setup_text(sc, spec_ref: str, sha: str, request: BenchRequest, budget: float, env: dict) -> str:
+    return "\n".join([
+        f"mcdpr benchmark (mcdpr-planner {env['packages'].get('mcdpr-planner')})",
+        f"scenario {sc.name} from {spec_ref} (sha256 {sha})",
+        f"robot {sc.robot.name}: {sc.robot.p} bases, {sc.robot.m} cables, platform {sc.robot.platform.model.name}",
+        f"way-points {len(sc.waypoints)}, payloads per segment {sc.payloads()} kg, margin_min {sc.planning.margin_min:g}",
+        f"time budget {budget:g} s: per segment for OMPL planners, per run for iterative/transcription/hybrid",
+        f"objective {request.objective} (OMPL planners); seeds {request.seed}..{request.seed + request.runs - 1}",
+        "solved = exact path returned; correct solution = every state and edge re-checked with the validity checker",
+        "time = the planner's planning time; margin min/mean = capacity margin sampled densely along the path",
+        f"executor: {env.get('executor')}",
+    ])
+
+
+def _common(planner: str, request: BenchRequest, budget: float) -> dict[str, str]:
+    if is_ompl(planner):
+        from planner.planning.ompl_planner import DEFAULT_RANGE
+
+        return {"range": f"{DEFAULT_RANGE:g}", "objective": request.objective,
+                "time limit per segment": f"{budget:g}", "simplify": "1"}
+    return {"time limit": f"{budget:g}"}
+
+
+def write_reports(out, request: BenchRequest, records: list[dict], env: dict | None = None,
+                  title: str = "benchmark") -> dict[str, object]:
+    """OMPL logs, database, summary and figures of ``records`` (those of ``request``)."""
+    from planner.bench.database import build_database, table_counts
+    from planner.bench.figures import write_figures
+    from planner.bench.summary import summarize, write_summary
+    from planner.bench.execute import _scenario
+    from planner.bench.spec import file_sha256, portable_ref, resolve_scenario_file
+
+    out = Path(out)
+    env = env or envmod.environment()
+    keys = [resolve_scenario_file(s).stem for s in request.scenarios]
+    logs = []
+    for ref, key in zip(request.scenarios, keys):
+        sc = _scenario(portable_ref(ref))
+        sha = file_sha256(resolve_scenario_file(ref))
+        for t in request.times:
+            by_planner = {p: [r for r in records if r["scenario"] == key and r["planner"] == p
+                              and r["time_budget"] == t and r.get("status") != "unsupported"]
+                          for p in request.planners}
+            if not any(by_planner.values()):
+                continue
+            exp = Experiment(
+                name=f"{key}_t{fmt_time(t)}s", host=env["host"], planners=by_planner,
+                common={p: _common(p, request, t) for p in request.planners},
+                setup=_setup_text(sc, portable_ref(ref), sha, request, t, env), cpuinfo=envmod.cpuinfo_text(env),
+                seed=request.seed, time_limit=t, runs=request.runs, version=env["packages"].get("ompl") or "",
+                start=_dt.datetime.now(),
+                properties={"segments": ("INTEGER", len(sc.waypoints)),
+                            "margin_min": ("REAL", float(sc.planning.margin_min)),
+                            "payload_max": ("REAL", float(max(sc.payloads() + [0.0]))),
+                            "time_budget": ("REAL", float(t))})
+            logs.append(write_atomic(out / "logs" / f"{key}_t{fmt_time(t)}.log", log_text(exp)))
+    files: dict[str, object] = {"logs": logs}
+    if logs:
+        files["database"] = build_database(logs, out / "benchmark.db")
+        files["tables"] = table_counts(files["database"])
+    rows = summarize(records, keys, request.planners, request.times)
+    n_ok = sum(1 for r in records if r.get("solved") and r.get("verified"))
+    pre = (f"{len(records)} runs ({n_ok} successful) of {request.runs} seeds ({request.seed}..."
+           f"{request.seed + request.runs - 1}) x {len(request.planners)} planners x {len(keys)} scenarios x "
+           f"{len(request.times)} budgets. Budget: time limit per segment for OMPL planners, per run for the "
+           f"scenario-level planners. Success: exact path returned and every state and edge re-checked valid. "
+           f"Times: medians and quartiles of the successful runs' planning times. Lengths, margins: medians over "
+           f"the successful runs (min/mean mu sampled densely along the path). Checks: validity checks the "
+           f"planner reports (median over all runs). Host {env['host']}, {env['cpu']}, {env['cores']} cores; "
+           f"{env.get('executor')}.\n\nRegenerate (resumes; delete the directory to start over): "
+           f"`{env.get('command') or command_line(request, out)}`")
+    files["summary"] = write_summary(out, rows, f"Benchmark {title}", pre)
+    files["figures"] = write_figures(out, records, keys, request.planners, request.times)
+    write_atomic(out / "environment.json", json.dumps(env, indent=1))  # of the last invocation that ran runs
+    return files

@@ -1,0 +1,116 @@
+"""Per-run measurements against hand-computed values and independent checks: polyline
+lengths, the re-check catching a broken path, dense margins never above the margins at the
+states, failure categories, the toppra hook."""
+
+from __future__ import annotations
+
+import sys
+import types
+
+import numpy as np
+import pytest
+
+from planner.bench import metrics
+from planner.bench.timing_hook import duration_after_toppra, toppra_duration
+from planner.planning.multi_segment import plan_scenario
+from planner.planning.path import Path, PathState
+from planner.scenario import load_scenario
+
+
+@pytest.fixture(scope="module")
+def planar():
+    sc = load_scenario("planar_2base")
+    return sc, plan_scenario(sc, "RRTConnect", 1.0, 2)
+
+
+def test_lengths_by_hand():
+    sc = load_scenario("planar_2base")  # point2 platform: coordinates x, z
+    b0 = np.array([[0.0, 0.0, 0.0], [6.0, 0.0, np.pi]])
+    b1 = b0 + [[3.0, 4.0, 0.0], [0.0, 0.0, 0.0]]
+    states = [PathState(np.array([1.0, 1.0]), b0, 1.0, "", 0), PathState(np.array([4.0, 5.0]), b0, 1.0, "", 0),
+              PathState(np.array([4.0, 5.0]), b1, 1.0, "", 1)]
+    L = metrics.path_lengths(sc, Path("r", "s", "p", 1, 0.0, states=states))
+    assert L.platform == pytest.approx(5.0) and L.bases == pytest.approx(5.0) and L.platform_rotation is None
+
+
+def test_solved_path_passes_and_broken_path_fails(planar):
+    sc, path = planar
+    assert path.ok
+    assert metrics.verify_path(sc, path) == ""
+    # drag one base of a middle state into the crate (x = 3 +- 0.4): the re-check must object
+    bad_states = [PathState(s.platform.copy(), s.bases.copy(), s.margin, s.binding, s.segment) for s in path.states]
+    k = len(bad_states) // 2
+    bad_states[k].bases[0, :2] = [3.0, 0.0]
+    bad = Path(path.robot, path.scenario, path.planner, path.seed, 0.0, states=bad_states)
+    assert metrics.verify_path(sc, bad) != ""
+    # a path that stops short of the last way-point is not a solution
+    short = Path(path.robot, path.scenario, path.planner, path.seed, 0.0,
+                 states=[s for s in path.states if s.segment == 0])
+    assert "way-point 2" in metrics.verify_path(sc, short)
+
+
+def test_dense_margins(planar):
+    sc, path = planar
+    mu = metrics.dense_margins(sc, path)
+    assert len(mu) >= len(path.states)
+    assert mu.min() <= path.margins.min() + 1e-9  # the states are among the samples
+    assert mu.min() >= sc.planning.margin_min - 1e-9  # a verified path keeps the margin everywhere sampled
+    # the first sample is the start state's margin by the fast evaluator
+    chk = metrics.SegmentCheckers(sc)(0)
+    assert mu[0] == pytest.approx(chk.margin(path.states[0].config))
+
+
+@pytest.mark.parametrize("status, reason, verified, expected", [
+    ("exact", "", True, "none"),
+    ("exact", "", False, "failed verification"),
+    ("failed", "segment 3 of 3: segment to way-point 3: BITstar found no path in 1 s (Timeout)", None, "time limit"),
+    ("failed", "segment 1 of 2: segment to way-point 1: start configuration is invalid (collision: x)", None, "invalid start"),
+    ("failed", "segment 1 of 2: way-point 1: no valid layout: the greedy base search ended", None, "no valid goal layout"),
+    ("failed", "IPOPT: Restoration_Failed after 12 iterations", None, "not converged"),
+    ("failed", "something else", None, "other"),
+    ("error", "ValueError: x", None, "planner error"),
+    ("unsupported", "a point2 platform is not supported", None, "unsupported"),
+])
+def test_failure_categories(status, reason, verified, expected):
+    assert metrics.failure_category(status, reason, verified) == expected
+
+
+def test_toppra_hook_with_planner_timing(planar):
+    """The real planner.timing: a duration of at least the slowest joint's distance over its
+    speed limit (the platform moves ~4.5 m; cable speeds are limited)."""
+    sc, path = planar
+    r = toppra_duration(sc, path)
+    assert r.duration is not None, r.note
+    bases = np.array([s.bases for s in path.states])
+    base_speed = min(b.speed for b in sc.robot.bases)
+    moved = float(np.linalg.norm(np.diff(bases[:, :, :2], axis=0), axis=2).sum(axis=0).max())
+    assert r.duration >= moved / base_speed - 1e-9
+
+
+def test_toppra_hook(planar, monkeypatch):
+    sc, path = planar
+    def fake_time_path(scenario, p, method):
+        traj = types.SimpleNamespace(duration=12.5 if method == "toppra" else -1.0)
+        return traj, None, types.SimpleNamespace(failures=[])
+
+    fake = types.ModuleType("planner.timing")
+    fake.time_path = fake_time_path
+    monkeypatch.setitem(sys.modules, "planner.timing", fake)
+    assert duration_after_toppra(sc, path) == 12.5
+    failing = types.ModuleType("planner.timing")
+
+    def boom(scenario, p, method):
+        raise RuntimeError("infeasible")
+
+    failing.time_path = boom
+    monkeypatch.setitem(sys.modules, "planner.timing", failing)
+    r = toppra_duration(sc, path)
+    assert r.duration is None and "infeasible" in r.note
+    monkeypatch.setitem(sys.modules, "planner.timing", types.ModuleType("planner.timing"))  # no time_path
+    r = toppra_duration(sc, path)
+    assert r.duration is None and "interface" in r.note
+    monkeypatch.setitem(sys.modules, "planner.timing", None)  # no timing package at all
+    r = toppra_duration(sc, path)
+    assert r.duration is None and "not available" in r.note
+    unsolved = Path(path.robot, path.scenario, path.planner, 1, 0.0, status="failed")
+    assert toppra_duration(sc, unsolved).note == "no solved path"
