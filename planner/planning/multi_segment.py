@@ -72,14 +72,20 @@ def plan_scenario(scenario: Scenario, planner_name: str = "RRTConnect", time_per
         seg_stats.append({"segment": k, "status": p.status, "time": p.planning_time, **p.extra})
         if not p.ok:
             return Path(robot=scenario.robot.name, scenario=scenario.name, planner=planner_name, seed=seed,
-                        planning_time=time.perf_counter() - t0, status="failed",
+                        planning_time=_planning_time(parts + [p]), status="failed",
                         reason=f"segment {k + 1} of {len(scenario.waypoints)}: {p.reason}", objective=objective,
                         states=concatenate(parts), extra={"segments": seg_stats, "failed_segment": k})
         parts.append(p)
         start = p.states[-1].config
     return Path(robot=scenario.robot.name, scenario=scenario.name, planner=planner_name, seed=seed,
-                planning_time=time.perf_counter() - t0, status="exact", objective=objective,
-                states=concatenate(parts), extra={"segments": seg_stats})
+                planning_time=_planning_time(parts), status="exact", objective=objective,
+                states=concatenate(parts), extra={"segments": seg_stats, "wall_time": time.perf_counter() - t0})
+
+
+def _planning_time(parts: list[Path]) -> float:
+    """Planning time [s] of the segments: their own clocks, which start after the one-time
+    set-up (compiling or loading the kernels; ``setup_time`` in each segment's stats)."""
+    return float(sum(p.planning_time for p in parts))
 
 
 def _plan_whole(scenario: Scenario, name: str, time_limit: float | None, seed: int, **kwargs) -> Path:

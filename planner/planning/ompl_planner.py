@@ -200,6 +200,22 @@ def _binding(robot, checker: ValidityChecker, cfg) -> tuple[float, str]:
         return mu, f"? ({type(exc).__name__})"
 
 
+def warm_up(smap: StateSpaceMap, checker: ValidityChecker, compiled: CompiledCheck) -> None:
+    """Run every compiled kernel of the checks once (at the start configuration), so the
+    first run in a process compiles or loads them before the planning clock starts."""
+    checks = checker.checks
+    v = smap.config_to_vector(smap.start, check=False)
+    compiled.vector(v)
+    c = smap.vector_to_config(v)
+    checker.motion(c, c)
+    checker.margin(c)
+    k = 300  # above the evaluator's small-batch size: the parallel kernel the layout search uses
+    checker.margin_eval.batch(np.repeat(c.platform[None], k, axis=0), np.repeat(c.bases[None], k, axis=0),
+                              checker.rws(c))
+    _binding(checker.robot, checker, c)
+    checker.checks = checks
+
+
 def path_is_valid(checker: ValidityChecker, configs) -> str:
     """'' when every state and edge passes the checker, else what failed."""
     for i, c in enumerate(configs):
@@ -235,7 +251,7 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
     if seed is None:
         seed = int(np.random.SeedSequence().entropy % (2 ** 31 - 1)) + 1
     seed = int(seed)
-    t_start = _time.perf_counter()
+    t_setup = _time.perf_counter()
     seed_ompl(seed + 7919 * problem.segment)
     rng = np.random.default_rng([seed, problem.segment])
 
@@ -243,6 +259,12 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
                          relative=relative)
     check_supported(planner_name, smap)
     checker = checker or ValidityChecker(sc, problem.payload, problem.margin_min)
+    compiled = CompiledCheck(smap, checker)
+    warm_up(smap, checker, compiled)
+    # the planning clock starts here: compiling (or loading) the kernels is a one-time
+    # cost of the process, not planning, and must not eat the time budget
+    t_start = _time.perf_counter()
+    setup_time = t_start - t_setup
     base = dict(robot=robot.name, scenario=sc.name, planner=planner_name, seed=seed, objective=objective)
 
     def failed(reason: str, **extra) -> Path:
@@ -264,7 +286,6 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
     ss = og.SimpleSetup(smap.space)
     si = ss.getSpaceInformation()
     checks = [0]
-    compiled = CompiledCheck(smap, checker)
     lock = threading.Lock() if planner_name in THREADED else None
 
     def valid(s) -> bool:
@@ -310,7 +331,7 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
             raise PlannerUnsupported(planner_name, msg) from None
         return failed(f"segment to {problem.waypoint_label}: {planner_name} raised: {msg}")
     t_solve = _time.perf_counter() - t_start - t_goal
-    stats = {"segment": problem.segment, "goal_layouts": len(pool), "layout_search_time": t_goal,
+    stats = {"segment": problem.segment, "setup_time": setup_time, "goal_layouts": len(pool), "layout_search_time": t_goal,
              "solve_time": t_solve, "state_checks": checks[0], "edges_checked": mv.edges,
              "full_checks": checker.checks - checks0, "space": smap.describe()}
     stats["checks_per_second"] = stats["full_checks"] / max(t_solve, 1e-9)
