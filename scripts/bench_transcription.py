@@ -12,8 +12,13 @@ Per scenario, in one process:
   the OMPL planning itself.
 
 Each run's time is split into build, IPOPT solve and the rest (initial guess, the
-independent check, binding names). Ratios: the thesis' time over the cold total (build +
-solve + rest) and over the warm total.
+independent check of states and edges, binding names). Ratios: the thesis' time over the
+cold total (build + solve + rest) and over the warm total.
+
+Edges: every edge of the cold path and of the OMPL warm start's path is re-checked here
+with ``ValidityChecker.motion`` (the payload of the segment of the edge's end state), and
+the capacity margin is sampled at ``EDGE_SAMPLES`` points of every edge (its least value
+is reported next to the least margin at the steps).
 
 Writes to ``--out`` (default results/transcription), each file atomically (temp + rename):
 ``bench.json`` and ``bench.md`` (the numbers), ``path_<scenario>.json`` (the cold run's
@@ -44,12 +49,15 @@ from planner.cli.plan_cmd import plot_margin, plot_plan  # noqa: E402
 from planner.planning.multi_segment import plan_scenario  # noqa: E402
 from planner.planning.transcription import path_profile, plan_transcription  # noqa: E402
 from planner.planning.transcription import problem as tr_problem  # noqa: E402
+from planner.planning.validity import ValidityChecker, interpolate  # noqa: E402
 from planner.scenario import load_scenario  # noqa: E402
 
 #: scenario -> thesis fmincon CPU time [s]
 THESIS = {"mopick_test": 2174.0, "mopick_experiment": 636.0}
 #: the deliverable's aim per scenario [s]
 AIM = 10.0
+#: margin samples per edge (both ends included)
+EDGE_SAMPLES = 21
 
 
 def _write_text(target: FsPath, text: str) -> None:
@@ -71,6 +79,25 @@ def _times(path) -> dict:
             "iterations": e["iterations"], "build": e["build_time"], "solve": e["solve_time"],
             "rest": rest, "total": e["total_time"], "objective": e["objective"],
             "min_margin": float(np.min(path.margins)), "mean_margin": float(np.mean(path.margins))}
+
+
+def edge_recheck(sc, path) -> dict:
+    """Edges of ``path`` re-checked with ``ValidityChecker.motion`` (per-segment payload):
+    ``edges``, ``invalid`` (1-based end steps of the rejected edges) and ``edge_min_margin``
+    (least capacity margin over ``EDGE_SAMPLES`` samples of every edge)."""
+    pay = sc.payloads()
+    checkers: dict[float, ValidityChecker] = {}
+    cf = path.configurations()
+    bad, worst = [], float("inf")
+    s = np.linspace(0.0, 1.0, EDGE_SAMPLES)
+    for e in range(len(cf) - 1):
+        load = pay[path.states[e + 1].segment]
+        ch = checkers.setdefault(load, ValidityChecker(sc, load))
+        if not ch.motion(cf[e], cf[e + 1]):
+            bad.append(e + 2)
+        poses, bases = interpolate(cf[e], cf[e + 1], s)
+        worst = min(worst, float(np.min(ch.margin_eval.batch(poses, bases, ch.rws(cf[e])))))
+    return {"edges": len(cf) - 1, "invalid": bad, "edge_min_margin": worst}
 
 
 def plot_velocity(sc, path, total_time: float, target: FsPath) -> None:
@@ -121,7 +148,8 @@ def bench(name: str, repeats: int, out: FsPath) -> dict:
         "scenario": name, "steps": cold.extra["steps"], "waypoint_steps": cold.extra["waypoint_steps"],
         "dt": cold.extra["dt"], "n_variables": cold.extra["n_variables"], "n_constraints": cold.extra["n_constraints"],
         "cold": c, "warm": w, "warm_median_total": warm_total, "warm_median_solve": warm_solve,
-        "ompl_warm_start": None if from_ompl is None else _times(from_ompl),
+        "ompl_warm_start": None if from_ompl is None else {**_times(from_ompl), **edge_recheck(sc, from_ompl)},
+        "edges": edge_recheck(sc, cold),
         "ompl_status": ompl.status, "thesis_fmincon_s": thesis,
         "ratio_cold": thesis / c["total"], "ratio_warm": thesis / warm_total,
         "within_aim_cold": c["total"] <= AIM, "check": cold.extra["check"],
@@ -133,14 +161,16 @@ def markdown(results: list[dict], meta: dict) -> str:
              f"Command: `{meta['command']}`  ", f"Machine: {meta['machine']}  ",
              f"Thesis: fmincon CPU time on an i7-5500U; aim here: each scenario in at most {AIM:g} s.", "",
              "| scenario | N | vars | rows | status | iters | build [s] | solve [s] | rest [s] | cold total [s] | "
-             "warm total (median) [s] | thesis [s] | ratio cold | ratio warm | min mu |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "warm total (median) [s] | thesis [s] | ratio cold | ratio warm | min mu | valid edges | "
+             "min mu on edges |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in results:
-        c = r["cold"]
+        c, ed = r["cold"], r["edges"]
         lines.append(f"| {r['scenario']} | {r['steps']} | {r['n_variables']} | {r['n_constraints']} | {c['status']} "
                      f"({c['ipopt_status']}) | {c['iterations']} | {c['build']:.2f} | {c['solve']:.2f} | {c['rest']:.2f} | "
                      f"{c['total']:.2f} | {r['warm_median_total']:.2f} | {r['thesis_fmincon_s']:.0f} | "
-                     f"{r['ratio_cold']:.0f}x | {r['ratio_warm']:.0f}x | {c['min_margin']:.3f} |")
+                     f"{r['ratio_cold']:.0f}x | {r['ratio_warm']:.0f}x | {c['min_margin']:.3f} | "
+                     f"{ed['edges'] - len(ed['invalid'])}/{ed['edges']} | {ed['edge_min_margin']:.3f} |")
     lines += ["", "Warm start from an RRTConnect path (OMPL planning time not included):", ""]
     for r in results:
         o = r["ompl_warm_start"]
@@ -149,8 +179,12 @@ def markdown(results: list[dict], meta: dict) -> str:
         else:
             lines.append(f"- {r['scenario']}: {o['status']} ({o['ipopt_status']}), {o['iterations']} iterations, "
                          f"solve {o['solve']:.2f} s, objective {o['objective']:.4f} (default guess "
-                         f"{r['cold']['objective']:.4f})")
-    lines += ["", "Independent check of the cold runs: " + "; ".join(f"{r['scenario']}: {r['check']}" for r in results), ""]
+                         f"{r['cold']['objective']:.4f}), valid edges {o['edges'] - len(o['invalid'])}/{o['edges']}")
+    lines += ["", "Independent check of the cold runs (states and edges): "
+              + "; ".join(f"{r['scenario']}: {r['check']}" for r in results), "",
+              f"Valid edges: `ValidityChecker.motion` on every edge, re-run by this script with the payload of "
+              f"the edge's segment; min mu on edges: the least capacity margin over {EDGE_SAMPLES} samples of "
+              f"every edge.", ""]
     return "\n".join(lines)
 
 
@@ -169,7 +203,7 @@ def main(argv=None) -> int:
     _write_text(out / "bench.json", json.dumps({"meta": meta, "results": results}, indent=1))
     _write_text(out / "bench.md", markdown(results, meta))
     print(markdown(results, meta))
-    return 0 if all(r["cold"]["status"] == "exact" for r in results) else 1
+    return 0 if all(r["cold"]["status"] == "exact" and not r["edges"]["invalid"] for r in results) else 1
 
 
 if __name__ == "__main__":

@@ -1,7 +1,10 @@
 """Direct transcription (thesis 6.4): the solutions of the thesis' two scenarios satisfy
 every constraint to IPOPT's tolerance at every step, checked here with numpy and shapely
 from the returned states alone (not with CasADi, not with the planner's own check), and
-the exact capacity margin from the project's fast evaluator; the margin epigraph is exact
+the exact capacity margin from the project's fast evaluator; every edge between
+consecutive states (transcription and hybrid paths) passes ``ValidityChecker.motion``,
+the swept clearance rows are exact for a moving base (shapely), and the planner's own
+check rejects an edge through an obstacle; the margin epigraph is exact
 (an LP over its rows at a fixed geometry gives the fast evaluator's margin); failures are
 reported with IPOPT's status; warm starts, the motion profile and the [transcription]
 table behave as documented."""
@@ -11,7 +14,7 @@ from __future__ import annotations
 import copy
 import numpy as np
 import pytest
-from scipy.optimize import linprog
+from scipy.optimize import linprog, minimize_scalar
 from shapely.geometry import LineString, Point, Polygon
 
 from planner.errors import InputError
@@ -343,3 +346,99 @@ def test_transcription_table_and_defaults():
     assert np.diff(np.r_[1, ws]).tolist() == [int(np.ceil(x / 0.12)) for x in d]
     ws47 = default_waypoint_steps(bare, 0.12, steps=47)
     assert ws47[-1] == 47 and np.allclose(np.diff(np.r_[1, ws47]), np.array(d) / sum(d) * 46, atol=1.0)
+
+
+def _invalid_edges(sc, path) -> list[int]:
+    """1-based end steps of the edges that ``ValidityChecker.motion`` rejects, each edge
+    checked with the payload of the segment of its end state."""
+    pay = sc.payloads()
+    checkers = {}
+    cf = path.configurations()
+    bad = []
+    for e in range(len(cf) - 1):
+        load = pay[path.states[e + 1].segment]
+        ch = checkers.setdefault(load, ValidityChecker(sc, load))
+        if not ch.motion(cf[e], cf[e + 1]):
+            bad.append(e + 2)
+    return bad
+
+
+@pytest.mark.parametrize("name", list(THESIS))
+def test_every_edge_passes_the_validity_checker(solved, name):
+    """The straight motion between consecutive states is valid too (the swept rows), not
+    only the states: before them, a base cut through a pillar (mopick_test) or the crate
+    (mopick_experiment) between two valid states."""
+    sc, path = solved[name]
+    assert path.ok, path.reason
+    assert _invalid_edges(sc, path) == []
+    assert path.extra["edges_checked"] == len(path.states) - 1 and path.extra["edges_invalid"] == 0
+
+
+@pytest.mark.parametrize("name", list(THESIS))
+def test_hybrid_paths_have_valid_edges(name):
+    from planner.planning.hybrid import plan_hybrid
+
+    sc = load_scenario(name)
+    path = plan_hybrid(sc, seed=1, time_limit=10.0)
+    assert path.planner == "hybrid" and path.ok, path.reason
+    assert path.extra["seed_path"]["status"] == "exact", path.extra["seed_path"]
+    assert path.extra["initial"] == "path from RRTConnect"
+    assert _invalid_edges(sc, path) == []
+
+
+def test_check_rejects_an_edge_through_an_obstacle(solved):
+    """The independent check validates the edges: a base moved so that its straight edge
+    cuts the crate's corner (both end states clear of it) fails the check on that edge."""
+    from planner.planning.transcription.check import check_states
+    from planner.planning.transcription.settings import resolve
+    from planner.planning.transcription.tables import step_rws
+
+    sc, path = solved["mopick_experiment"]
+    st = resolve(sc)
+    P, B = _arrays(path)
+    rws = step_rws(sc, st.segment_of_step(), st.waypoint_steps)
+    rep = check_states(sc, st, P, B, rws, tol=TOL)
+    assert rep.ok and rep.edges_checked == len(P) - 1 and rep.edges_invalid == 0
+    # M4 at step 5 beside the crate's inflated corner (1.75, 0.25): clear by 2.1 cm, and
+    # the edge to its position at step 6 passes the corner 1.3 cm inside its radius
+    B[4, 3, :2] = (1.45, 0.45)
+    foot = Polygon(sc.obstacles[0].footprint()).buffer(sc.planning.clearance, join_style=2)
+    r = sc.robot.bases[3].radius
+    assert foot.distance(Point(B[4, 3, :2])) > r and foot.distance(Point(B[5, 3, :2])) > r
+    assert foot.distance(LineString([B[4, 3, :2], B[5, 3, :2]])) < r - 0.01
+    rep = check_states(sc, st, P, B, rws, tol=TOL)
+    assert rep.edges_invalid == 1
+    edge = [w for e, w, _ in rep.violations if w.startswith("edge")]
+    assert len(edge) == 1 and "edge from step 5" in edge[0] and "base:M4 / obstacle:crate" in edge[0], edge
+
+
+def test_swept_rows_are_exact_for_a_moving_base():
+    """For a base moving between two steps the rows ``n . (m - o) >= R`` (both steps,
+    |n| <= 1) hold for some n iff the stadium it sweeps clears the pillar: the best
+    direction's least row value is the segment's distance from the pillar's centre minus
+    R (shapely), also for chords whose end positions are both clear."""
+    from planner.planning.transcription import clearance as clr
+
+    sc = load_scenario("mopick_test")
+    items = clr.clearance_items(sc, (0.5, 0.6))
+    it = next(i for i in items if i.kind == "base-disc")
+    grid = clr.direction_grid(2)
+    rng = np.random.default_rng(11)
+    chords = 0
+    for _ in range(300):
+        m0, m1 = it.center + rng.uniform(-1.2, 1.2, (2, 2))
+        g0 = clr.Parts(np.zeros(3), [m0] * sc.robot.p, [], [])
+        g1 = clr.Parts(np.zeros(3), [m1] * sc.robot.p, [], [])
+        # the largest least row value over unit n: the grid's best angle, then refined
+        k = int(np.argmax(clr.separation(it, g0, g1, grid)))
+        th0, dth = 2 * np.pi * k / len(grid), 2 * np.pi / len(grid)
+        res = minimize_scalar(lambda th: -clr.separation(it, g0, g1, np.array([[np.cos(th), np.sin(th)]]))[0],
+                              bounds=(th0 - dth, th0 + dth), method="bounded", options={"xatol": 1e-12})
+        best = -res.fun
+        exact = LineString([m0, m1]).distance(Point(it.center)) - it.R
+        assert best == pytest.approx(exact, abs=1e-7), (m0, m1)
+        ends_clear = min(np.linalg.norm(m0 - it.center), np.linalg.norm(m1 - it.center)) > it.R
+        if ends_clear and exact < 0:
+            chords += 1
+            assert best < 0
+    assert chords >= 10

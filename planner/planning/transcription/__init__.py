@@ -7,11 +7,12 @@ Modules, one job each:
 * :mod:`.tables` - constant tables: tension-interval rows per cable, facet pairs, the
   required wrench set of every step;
 * :mod:`.margin` - the exact, smooth epigraph of the capacity margin;
-* :mod:`.clearance` - exact separating-plane clearance rows;
+* :mod:`.clearance` - exact separating-plane clearance and base-distance rows over the
+  straight motion between consecutive steps (not only at the steps);
 * :mod:`.problem` - the NLP (SX + ``nlpsol``/IPOPT) and its build cache;
 * :mod:`.initial` - straight-line guesses and warm starts from any path;
 * :mod:`.check` - the independent check of a solution (numpy, shapely, the fast margin
-  evaluator and the validity checker);
+  evaluator, and the validity checker on every state and every edge);
 * :mod:`.profile` - clamped cubic spline motion profiles (6.4.1.2);
 * :mod:`.planner` - :func:`plan_transcription`.
 """

@@ -9,7 +9,10 @@ from the other bases' bodies - exact distances of the real 3-D shapes, not the N
 separating planes or pruning. The capacity margin comes from the project's fast
 evaluator (:mod:`planner.wrench.fast_margin`), and every state also goes through the
 project's :class:`~planner.planning.validity.ValidityChecker` (FCL collision, cable
-lengths, margin) with its segment's payload(s).
+lengths, margin) with its segment's payload(s), and every edge between consecutive
+states (the straight motion the NLP's swept rows cover) through
+:meth:`~planner.planning.validity.ValidityChecker.motion` with the payload of the
+segment the edge belongs to. So a path that passes holds at its steps and between them.
 
 A violation is reported when a limit is exceeded by more than ``tol`` (metres, m/s,
 newtons).
@@ -24,7 +27,7 @@ from shapely.geometry import Point, Polygon
 
 from planner.model.config import Configuration
 from planner.planning.transcription.settings import Settings
-from planner.planning.validity import ValidityChecker
+from planner.planning.validity import ValidityChecker, interpolate
 from planner.scenario.model import Box, Scenario
 from planner.wrench.fast_margin import evaluator
 
@@ -32,13 +35,17 @@ from planner.wrench.fast_margin import evaluator
 @dataclass
 class CheckReport:
     """``violations``: (step (1-based), what, by how much) for every limit exceeded by
-    more than ``tol``; ``margins`` (N,) exact capacity margins; ``worst`` the largest
-    excess per kind of check (negative: every value inside with that slack)."""
+    more than ``tol`` (NaN: a verdict of the validity checker; an edge's is reported at
+    its end step); ``margins`` (N,) exact capacity margins; ``worst`` the largest excess
+    per kind of check (negative: every value inside with that slack); ``edges_checked``
+    and ``edges_invalid`` count the edges passed to ``ValidityChecker.motion``."""
 
     violations: list[tuple[int, str, float]] = field(default_factory=list)
     margins: np.ndarray | None = None
     worst: dict[str, float] = field(default_factory=dict)
     tol: float = 0.0
+    edges_checked: int = 0
+    edges_invalid: int = 0
 
     @property
     def ok(self) -> bool:
@@ -281,5 +288,33 @@ def check_states(scenario: Scenario, settings: Settings, platform: np.ndarray, b
             v = ch.explain(Configuration(P[e], B[e]))
             if not v.valid:
                 rep.violations.append((e + 1, f"validity checker: {v.reason} {v.detail}", float("nan")))
+    # ... and every edge: the straight motion from step e to e + 1 (1-based) carries the
+    # payload of the segment it belongs to (that of its end state)
+    bad = 0
+    for e in range(N - 1):
+        pay = payloads[seg[e + 1]]
+        ch = checkers.get(pay)
+        if ch is None:
+            ch = checkers[pay] = ValidityChecker(scenario, pay, margin_min=settings.margin_min)
+        c0, c1 = Configuration(P[e], B[e]), Configuration(P[e + 1], B[e + 1])
+        if not ch.motion(c0, c1):
+            bad += 1
+            rep.violations.append((e + 2, f"edge from step {e + 1}: validity checker motion: {edge_failure(ch, c0, c1)}",
+                                   float("nan")))
+    rep.edges_checked = N - 1
+    rep.edges_invalid = bad
     rep.worst = worst
     return rep
+
+
+def edge_failure(checker: ValidityChecker, c0: Configuration, c1: Configuration) -> str:
+    """Why ``checker.motion(c0, c1)`` fails: the first of its samples that is invalid, as
+    ``<reason> <detail> at s = <fraction of the edge>``."""
+    k = checker.samples(c0, c1)
+    s = np.linspace(0.0, 1.0, k + 1)[1:]
+    poses, bases = interpolate(c0, c1, s)
+    for q in range(len(s)):
+        v = checker.explain(Configuration(poses[q], bases[q]))
+        if not v.valid:
+            return f"{v.reason} {v.detail} at s = {s[q]:.3f}"
+    return "invalid (no sample explains it)"

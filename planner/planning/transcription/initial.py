@@ -9,7 +9,8 @@ position, then each base's x, y) and the full decision vector they imply.
   to N steps with its way-point states at the given steps (by arc length inside each
   segment), e.g. an OMPL or iterative path as a warm start.
 * :func:`decision_vector`: velocities by finite differences, the margin epigraph's
-  intervals, tensions and mu from the geometry, and the separating directions.
+  intervals, tensions and mu from the geometry, and the separating directions of every
+  step interval.
 """
 
 from __future__ import annotations
@@ -106,6 +107,7 @@ def decision_vector(built, scenario: Scenario, X: np.ndarray, rws: np.ndarray, d
     yaw = built.yaw
     S = built.steps - 1
     w = np.zeros((S, lay.size))
+    g0 = clr.parts_at(robot, yaw, X[0])
     for k in range(S):
         x = X[k + 1]
         w[k, lay.x:lay.x + lay.nx] = x
@@ -121,8 +123,8 @@ def decision_vector(built, scenario: Scenario, X: np.ndarray, rws: np.ndarray, d
         for r, i in enumerate(lay.lo_var):
             w[k, lay.lo + r] = lo[i]
         w[k, lay.t:lay.t + T.size] = T.ravel()
-        m2 = x[3:].reshape(-1, 2)
+        g1 = clr.Parts(x[:3], list(bases[:, :2]), list(a), list(b))
         for it, (ao, na) in zip(built.items, lay.aux):
-            if na:
-                w[k, ao:ao + na] = clr.initial_direction(it, x[:3], m2, a, b)
+            w[k, ao:ao + na] = clr.initial_direction(it, g0, g1)
+        g0 = g1
     return w.ravel()

@@ -2,7 +2,7 @@
 
 Resolve the settings, fetch (or build) the cached NLP (:mod:`.problem`), make the initial
 guess (straight lines, or a warm start from any path), solve with IPOPT (MUMPS), check
-the states independently (:mod:`.check`), and return a :class:`~planner.planning.path.Path`
+the states and the edges between them independently (:mod:`.check`), and return a :class:`~planner.planning.path.Path`
 with one state per step: the exact capacity margin from the fast evaluator, the binding
 constraints' names from the reference margin, and the segment of each step. The status
 is ``exact`` only when IPOPT reports success and the independent check passes; otherwise
@@ -36,13 +36,22 @@ OBJECTIVE = "-k3 sum mu + k4 sum |base step|^2"
 
 
 def ipopt_options(settings: Settings) -> dict:
-    """IPOPT options (part of the build's cache key)."""
+    """IPOPT options (part of the build's cache key).
+
+    The adaptive barrier update is globalised by the KKT error (``kkt-error``) instead of
+    IPOPT's default filter: from the straight-line guess the default let the barrier
+    parameter jump to ~2.5 in the first iterations, which throws the margins away and
+    costs 100 iterations to win them back (mopick_test: 103 iterations, 5.7 s in IPOPT;
+    with ``kkt-error`` 26 iterations, 1.4 s; mopick_experiment 32 -> 20, mopick_iterative
+    93 -> 38; warm starts from RRTConnect paths and the detection of an infeasible
+    ``margin_min`` (93 -> 57 iterations) are no slower)."""
     return {
         "ipopt.linear_solver": "mumps",
         "ipopt.tol": settings.tol,
         "ipopt.constr_viol_tol": settings.tol,
         "ipopt.max_iter": settings.max_iter,
         "ipopt.mu_strategy": "adaptive",
+        "ipopt.adaptive_mu_globalization": "kkt-error",
         "ipopt.print_level": 0,
         "ipopt.sb": "yes",
         "print_time": False,
@@ -109,7 +118,8 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
     :func:`planner.planning.transcription.settings.resolve`). ``extra`` holds
     ``ipopt_status``, ``iterations``, ``build_time``, ``solve_time``, ``total_time``,
     ``cache_hit``, ``objective``, ``dt``, ``step_times``, ``waypoint_steps``, the
-    problem size, the epigraph margins and the check's summary."""
+    problem size, the epigraph margins, the check's summary and its edge counts
+    (``edges_checked``, ``edges_invalid``: edges that fail ``ValidityChecker.motion``)."""
     t_start = time.perf_counter()
     st = resolve(scenario, **options)
     robot = scenario.robot
@@ -179,6 +189,7 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
         "n_variables": int(len(w)), "n_constraints": int(len(lbg)), "initial": init_kind,
         "epigraph_margins": [float(v) for v in epi], "check": report.summary(10),
         "check_worst": {k: float(v) for k, v in report.worst.items()}, "k3": st.k3, "k4": st.k4,
+        "edges_checked": report.edges_checked, "edges_invalid": report.edges_invalid,
     }
     return Path(robot=robot.name, scenario=scenario.name, planner="transcription", seed=seed,
                 planning_time=total, status="exact" if ok else "failed", reason=reason,

@@ -9,12 +9,14 @@ Decision variables, per decided step e = 2..N (block k = e - 2):
 * the capacity margin epigraph (:mod:`.margin`): ``mu``, the upper (and, where needed,
   lower) ends ``hi``/``lo`` (m) of the cable tension intervals and one tension per facet
   normal and non-generator cable;
-* one separating direction per clearance pair that needs one (:mod:`.clearance`).
+* one separating direction per clearance pair and step interval (:mod:`.clearance`).
 
-Rows: Euler equalities; cable lengths in [l_min, l_max] (Eq. 6.27a, squared); base
-centres at least ``max(d_min, r_j + r_h)`` apart (Eq. 6.27b); clearances (Eq. 6.27c,
-exact); platform and base speed norms and cable length rates bounded (Eq. 6.28b; the
-components are also box-bounded); the margin epigraph. Way-points (Eq. 6.23-6.25), floor
+Rows: Euler equalities; cable lengths in [l_min, l_max] (Eq. 6.27a, squared); and, for
+the straight motion from step e - 1 to step e (:mod:`.clearance`: every row uses the
+parts at both steps, so the whole edge is covered, not only its ends), base centres at
+least ``max(d_min, r_j + r_h)`` apart (Eq. 6.27b) and the clearances (Eq. 6.27c, exact);
+platform and base speed norms and cable length rates bounded (Eq. 6.28b; the components
+are also box-bounded); the margin epigraph. Way-points (Eq. 6.23-6.25), floor
 bounds and the platform height range (Eq. 6.28a) are variable bounds. Objective (Eq. 6.22):
 ``-k3 sum_e mu_e + k4 sum_e sum_j |m_je - m_j(e-1)|^2``.
 
@@ -187,7 +189,7 @@ def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, 
         idx.extend([i] * n)
         idx2.extend([i2] * n)
 
-    _, _, _, _, _, _, L_prev, _ = geometry(robot, yaw, xp_s)
+    p0, m0, a0, b0, _, _, L_prev, _ = geometry(robot, yaw, xp_s)
     x = blk[x_o:x_o + nx]
     v = blk[v_o:v_o + nx]
     mu = blk[mu_o]
@@ -201,11 +203,6 @@ def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, 
     for i in range(M_):
         add(L2[i], LEN, i)
         add((L[i] - L_prev[i]) / dt, LRATE, i)
-    # base-base distances
-    for j in range(P_):
-        for h in range(j + 1, P_):
-            dm = m[j] - m[h]
-            add(ca.dot(dm, dm), DIST, j, h)
     # speeds
     add(ca.dot(v[0:3], v[0:3]), VPLAT)
     for j in range(P_):
@@ -215,11 +212,16 @@ def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, 
     rws = ca.reshape(rws_s, 3, q).T  # (q, 3)
     for expr, kind in mg.margin_rows(u, mu, hi, lo, tt, rows, pairs, rws, lo_var):
         add(expr, kind)
-    # clearances
+    # clearances and base-base distances over the interval from the previous step
+    g0, g1 = clr.Parts(p0, m0, a0, b0), clr.Parts(p, m, a, b)
     for it, (ao, na) in zip(items, aux):
-        n = blk[ao:ao + na] if na else None
-        for expr in clr.rows(it, p, m, a, b, n):
-            add(expr, GE)
+        sep, unit = clr.rows(it, g0, g1, blk[ao:ao + na])
+        for expr in sep:
+            if it.kind in clr.DISTANCE_KINDS:
+                add(expr, DIST, it.part, it.other)
+            else:
+                add(expr, GE)
+        add(unit, GE)
     # objective
     f_step = -k3 * mu
     for j in range(P_):
@@ -326,8 +328,7 @@ def row_bounds(built: Built, robot, d_min: float, base_speed, platform_speed: fl
     ub[sel] = np.where(np.isfinite(lmax[i1[sel]]), lmax[i1[sel]] ** 2, np.inf)
     sel = kinds == DIST
     radii = np.array([b.radius for b in robot.bases], dtype=float)
-    dd = np.maximum(d_min, radii[i1[sel]] + radii[i2[sel]])
-    lb[sel] = dd ** 2
+    lb[sel] = np.maximum(d_min, radii[i1[sel]] + radii[i2[sel]])
     ub[sel] = np.inf
     sel = kinds == VBASE
     lb[sel] = -np.inf
