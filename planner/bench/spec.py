@@ -20,17 +20,16 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from planner.errors import InputError
+from planner.planning.multi_segment import SCENARIO_PLANNERS  # the whole-scenario planners (not OMPL's)
 
-#: the planners that plan the whole scenario themselves (not OMPL's)
-SCENARIO_PLANNERS = ("iterative", "transcription", "hybrid")
 _SAFE = re.compile(r"[^A-Za-z0-9_.-]+")
 
 
 def known_planners() -> tuple[str, ...]:
     """Every planner name ``plan_scenario`` accepts."""
-    from planner.planning.ompl_planner import PLANNERS
+    from planner.planning.multi_segment import planner_names
 
-    return tuple(PLANNERS) + SCENARIO_PLANNERS
+    return planner_names()
 
 
 def is_ompl(planner: str) -> bool:
@@ -38,26 +37,22 @@ def is_ompl(planner: str) -> bool:
 
 
 def check_planner(name: str, source: str = "--planners") -> str:
-    names = known_planners()
-    if name in names:
-        return name
-    close = [p for p in names if p.lower() == str(name).lower()]
-    hint = f" (did you mean {close[0]}?)" if close else ""
-    raise InputError(source, "", f"unknown planner {name!r}{hint}; choose from {', '.join(names)}")
+    from planner.planning.multi_segment import check_planner_name
+
+    try:
+        check_planner_name(name)
+    except InputError as exc:
+        raise InputError(source, "", exc.problem) from None
+    return name
 
 
 def resolve_scenario_file(ref: str) -> Path:
     """The file a scenario reference names (a path, or a shipped scenario's name), as
     :func:`planner.scenario.load_scenario` resolves it."""
+    from planner.model.loader import shipped_file
     from planner.scenario.loader import SCENARIOS_DIR
 
-    p = Path(ref)
-    if not p.exists() and not p.suffix and (SCENARIOS_DIR / f"{p.name}.toml").exists():
-        p = SCENARIOS_DIR / f"{p.name}.toml"
-    if not p.exists():
-        shipped = ", ".join(sorted(f.stem for f in SCENARIOS_DIR.glob("*.toml")))
-        raise InputError(str(ref), "", f"scenario file not found (shipped scenarios: {shipped or 'none'})")
-    return p.resolve()
+    return shipped_file(ref, SCENARIOS_DIR, "scenarios").resolve()
 
 
 def file_sha256(path: Path) -> str:
