@@ -26,8 +26,10 @@ class Violation:
     def __str__(self) -> str:
         span = f"t = {self.t_start:.3f} s" if self.t_end - self.t_start < 1e-9 else \
             f"t = {self.t_start:.3f}-{self.t_end:.3f} s"
-        vl = "" if not np.isfinite(self.limit) and not np.isfinite(self.value) else \
-            f": {self.value:.6g} (limit {self.limit:.6g}, worst at {self.t_worst:.3f} s)"
+        if not np.isfinite(self.limit):  # a yes/no check (collisions): no value to compare
+            vl = ""
+        else:
+            vl = f": {self.value:.6g} (limit {self.limit:.6g}, worst at {self.t_worst:.3f} s)"
         return f"{span} {self.kind} {self.item}{vl}{(' - ' + self.detail) if self.detail else ''}"
 
     def to_dict(self) -> dict:
