@@ -48,6 +48,7 @@ from planner.wrench.aws_vrep import aws_hull
 from planner.wrench.capacity_margin import margin_from_facets
 from planner.wrench.fast_margin import capacity_margin_fast, capacity_margins, evaluator
 from planner.wrench.tension_space import tension_spaces
+from planner.atomic import write_text_atomic
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -244,12 +245,6 @@ def markdown(doc: dict) -> str:
     return "\n".join(lines)
 
 
-def write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
-
-
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="small sizes (a smoke run)")
@@ -274,9 +269,9 @@ def main(argv=None) -> int:
     }
     doc = {"quick": args.quick, "seed": args.seed, "environment": env, "robots": results,
            "aims": aims_of(results)}
-    write_atomic(out / "bench_margin.json", json.dumps(doc, indent=2) + "\n")
+    write_text_atomic(out / "bench_margin.json", json.dumps(doc, indent=2) + "\n")
     md = markdown(doc)
-    write_atomic(out / "bench_margin.md", md)
+    write_text_atomic(out / "bench_margin.md", md)
     print(md)
     return 0
 

@@ -9,8 +9,8 @@ Writes OUT/bench.json and OUT/bench.md atomically.
 from __future__ import annotations
 
 import argparse
+from planner.atomic import write_text_atomic
 import json
-import os
 import statistics
 import sys
 import time
@@ -21,12 +21,6 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 SCENARIOS = ("mopick_test", "mopick_experiment", "mopick_iterative")
-
-
-def _atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
 
 
 def _valid_fns(smap, checker, counter):
@@ -53,7 +47,6 @@ def edge_check_rate(scenario, edges: int = 3000, spread: float = 0.6, resolution
     state, the trivial checker (``lambda s: True``) checks every state; both see the same
     edges in the same process. The per-edge Python call to ``checkMotion`` is included."""
     import numba
-    from ompl import base as ob
     from ompl import geometric as og
 
     from planner.planning.state_space import StateSpaceMap
@@ -166,7 +159,7 @@ def main(argv=None) -> int:
             "edge_check_rate": edge_check_rate(sc),
             "rrt_check_rate": rrt_check_rate(sc),
         }
-        _atomic(out / "bench.json", json.dumps(res, indent=1))
+        write_text_atomic(out / "bench.json", json.dumps(res, indent=1))
     lines = [f"# {args.planner} on the MoPICK scenarios", "",
              f"{args.seeds} seeds, {args.time:g} s per segment, whole scenario planned way-point by way-point "
              "(time = total over segments, successful runs).", "",
@@ -192,7 +185,7 @@ def main(argv=None) -> int:
     fails = [(n, x["seed"], x["reason"]) for n, r in res["scenarios"].items() for x in r["runs"] if not x["ok"]]
     if fails:
         lines += ["", "Failures:", ""] + [f"- {n} seed {s}: {why}" for n, s, why in fails]
-    _atomic(out / "bench.md", "\n".join(lines) + "\n")
+    write_text_atomic(out / "bench.md", "\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
 

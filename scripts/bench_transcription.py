@@ -45,6 +45,7 @@ import numpy as np
 ROOT = FsPath(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from planner.atomic import save_figure_atomic, write_text_atomic  # noqa: E402
 from planner.cli.plan_cmd import plot_margin, plot_plan  # noqa: E402
 from planner.planning.multi_segment import plan_scenario  # noqa: E402
 from planner.planning.transcription import path_profile, plan_transcription  # noqa: E402
@@ -60,16 +61,8 @@ AIM = 10.0
 EDGE_SAMPLES = 21
 
 
-def _write_text(target: FsPath, text: str) -> None:
-    tmp = target.with_name(f".{target.name}.tmp{os.getpid()}")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, target)
-
-
-def _save_fig(fig, target: FsPath) -> None:
-    tmp = target.with_name(f".{target.stem}.tmp{os.getpid()}.png")
-    fig.savefig(tmp, dpi=110, bbox_inches="tight")
-    os.replace(tmp, target)
+def _save_fig(fig, path):
+    return save_figure_atomic(fig, path, dpi=110, bbox_inches="tight")
 
 
 def _times(path) -> dict:
@@ -200,8 +193,8 @@ def main(argv=None) -> int:
                        f"Python {platform.python_version()}",
             "date": time.strftime("%Y-%m-%d %H:%M:%S")}
     results = [bench(name, args.repeats, out) for name in THESIS]
-    _write_text(out / "bench.json", json.dumps({"meta": meta, "results": results}, indent=1))
-    _write_text(out / "bench.md", markdown(results, meta))
+    write_text_atomic(out / "bench.json", json.dumps({"meta": meta, "results": results}, indent=1))
+    write_text_atomic(out / "bench.md", markdown(results, meta))
     print(markdown(results, meta))
     return 0 if all(r["cold"]["status"] == "exact" and not r["edges"]["invalid"] for r in results) else 1
 

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 import time
 from pathlib import Path
@@ -20,22 +19,11 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from planner.atomic import save_figure_atomic, write_text_atomic  # noqa: E402
+
 PLANNERS = ("iterative", "transcription", "hybrid", "RRTConnect")
 #: extra transcription runs with a heavier base-motion weight k4 (the thesis' is 0.6)
 K4_SWEEP = (6.0, 60.0)
-
-
-def _atomic(path: Path, write) -> None:
-    tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}{path.suffix}")
-    write(tmp)
-    os.replace(tmp, path)
-
-
-def per_base_lengths(path) -> list[float]:
-    B = np.array([s.bases for s in path.states], dtype=float)
-    if len(B) < 2:
-        return [0.0] * (B.shape[1] if B.ndim == 3 else 0)
-    return np.sum(np.linalg.norm(np.diff(B[:, :, :2], axis=0), axis=2), axis=0).tolist()
 
 
 def main(argv=None) -> int:
@@ -44,7 +32,7 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--out", default="results/compare")
     args = ap.parse_args(argv)
-    from planner.planning.hybrid import path_lengths
+    from planner.planning.path import path_lengths
     from planner.planning.multi_segment import plan_scenario
     from planner.scenario import load_scenario
 
@@ -59,16 +47,16 @@ def main(argv=None) -> int:
             t0 = time.perf_counter()
             p = plan_scenario(sc, planner, None, args.seed, **opts)
             wall = time.perf_counter() - t0
-            lengths = path_lengths(p) if p.ok else None
+            L = path_lengths(p, sc.robot.platform.model.pose_coords) if p.ok else None
             rows.append({"scenario": name, "planner": label, "ok": p.ok, "reason": p.reason, "time": wall,
-                         "platform_length": lengths and lengths["platform"], "base_length": lengths and lengths["bases"],
-                         "per_base": per_base_lengths(p) if p.ok else None,
+                         "platform_length": L and L.platform, "base_length": L and L.bases,
+                         "per_base": list(L.per_base) if p.ok else None,
                          "min_margin": float(p.margins.min()) if p.ok else None,
                          "states": len(p.states), "bases": [b.name for b in sc.robot.bases]})
             print(f"{name} {label}: {p.status} in {wall:.2f} s"
-                  + (f", platform {lengths['platform']:.2f} m, bases {lengths['bases']:.2f} m, min mu {p.margins.min():.3f}"
+                  + (f", platform {L.platform:.2f} m, bases {L.bases:.2f} m, min mu {p.margins.min():.3f}"
                      if p.ok else f": {p.reason}"), flush=True)
-    _atomic(out / "compare.json", lambda t: t.write_text(json.dumps({"seed": args.seed, "runs": rows}, indent=1)))
+    write_text_atomic(out / "compare.json", json.dumps({"seed": args.seed, "runs": rows}, indent=1))
     lines = ["# Path lengths by planner (thesis Fig. 6.15)", "",
              f"`python scripts/compare_planners.py --seed {args.seed}`; hybrid = RRTConnect path (same seed) as the "
              "transcription's initial guess; transcription k4=K: the transcription with base-motion weight K instead of the "
@@ -81,7 +69,7 @@ def main(argv=None) -> int:
                          f"{r['base_length']:.2f} | {r['min_margin']:.3f} |")
         else:
             lines.append(f"| {r['scenario']} | {r['planner']} | failed: {r['reason']} | {r['time']:.2f} | - | - | - |")
-    _atomic(out / "compare.md", lambda t: t.write_text("\n".join(lines) + "\n"))
+    write_text_atomic(out / "compare.md", "\n".join(lines) + "\n")
 
     import matplotlib
 
@@ -104,7 +92,7 @@ def main(argv=None) -> int:
         ax.set_title(name)
         ax.legend(fontsize=7)
     fig.tight_layout()
-    _atomic(out / "base_lengths.png", lambda t: fig.savefig(t, dpi=110))
+    save_figure_atomic(fig, out / "base_lengths.png", dpi=110)
     print("\n".join(lines))
     return 0
 

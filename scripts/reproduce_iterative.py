@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 import time
 from pathlib import Path
@@ -31,22 +30,15 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np  # noqa: E402
 
+from planner.atomic import save_figure_atomic, write_text_atomic
 from planner.cli.plan_cmd import plot_margin, plot_plan  # noqa: E402
 from planner.planning.iterative import plan_iterative  # noqa: E402
 from planner.planning.validity import ValidityChecker  # noqa: E402
 from planner.scenario import load_scenario  # noqa: E402
 
 
-def _atomic_text(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
-
-
-def _save(fig, path: Path) -> None:
-    tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}.png")
-    fig.savefig(tmp, dpi=110, bbox_inches="tight")
-    os.replace(tmp, path)
+def _save(fig, path):
+    return save_figure_atomic(fig, path, dpi=110, bbox_inches="tight")
 
 
 def check(sc, path) -> dict:
@@ -151,8 +143,8 @@ def main(argv=None) -> int:
     for name in args.also:
         rows.append(run(name, out / name))
     out.mkdir(parents=True, exist_ok=True)
-    _atomic_text(out / "summary.json", json.dumps(rows, indent=1))
-    _atomic_text(out / "summary.md", summary_md(rows))
+    write_text_atomic(out / "summary.json", json.dumps(rows, indent=1))
+    write_text_atomic(out / "summary.md", summary_md(rows))
     for r in rows:
         mu = f"{r['min_margin']:.3f}" if r["min_margin"] is not None else "-"
         print(f"{r['scenario']}: {r['status']} in {r['planning_time']:.2f} s, {r['states']} states, min mu {mu}, "

@@ -20,12 +20,12 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import os
 from pathlib import Path
 
 import numpy as np
 
 import planner
+from planner.atomic import save_figure_atomic, write_text_atomic
 from planner.kinematics import (available_twist_set, first_order_model, margin_of,
                                 subsystem_twist_sets, twist_capability, wrench_capability)
 from planner.model.robot import Robot, frozen_array
@@ -54,16 +54,8 @@ def variant(robot: Robot, label: str, bases: dict[int, dict] | None = None, **ca
 # output helpers
 
 
-def save_figure(fig, path: Path) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    fig.savefig(tmp, format="png", dpi=130, bbox_inches="tight")
-    os.replace(tmp, path)
-
-
-def write_text(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
+def save_figure(fig, path):
+    return save_figure_atomic(fig, path, format="png", dpi=130, bbox_inches="tight")
 
 
 def _plt():
@@ -328,8 +320,8 @@ def main(argv=None) -> int:
                 "thesis_union_holds_rts_moving": float(union[1].mean()),
                 "robot_file_limits_outside_both": float(((nu_file[0] <= 0) & (nu_file[1] <= 0)).mean())},
     }
-    write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
-    write_text(out / "summary.md", markdown(summary))
+    write_text_atomic(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    write_text_atomic(out / "summary.md", markdown(summary))
     print((out / "summary.md").read_text())
     return 0
 

@@ -5,12 +5,16 @@ time (the empirical distribution of the successful runs' times at the largest bu
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
 
+from planner.atomic import save_figure_atomic
 from planner.bench.summary import success
+
+
+def _save(fig, path):
+    return save_figure_atomic(fig, path, dpi=100, bbox_inches="tight")
 
 
 def _plt():
@@ -20,14 +24,6 @@ def _plt():
     import matplotlib.pyplot as plt
 
     return plt
-
-
-def _save(fig, target: Path) -> Path:
-    target.parent.mkdir(parents=True, exist_ok=True)
-    tmp = target.with_name(f".{target.stem}.tmp{os.getpid()}.png")
-    fig.savefig(tmp, dpi=100, bbox_inches="tight")
-    os.replace(tmp, target)
-    return target
 
 
 def _grid(n_rows: int, n_cols: int):

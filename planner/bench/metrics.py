@@ -10,42 +10,19 @@ model, :func:`planner.planning.validity.interpolate`), so lengths are polyline l
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
 
 import numpy as np
 
 from planner.model.config import Configuration
-from planner.planning.path import Path
+from planner.planning.path import Lengths, Path
+from planner.planning.path import path_lengths as lengths_of
 from planner.planning.validity import ValidityChecker, interpolate
 from planner.scenario.model import Scenario
 
-LINEAR = ("x", "y", "z")
-
-
-@dataclass(frozen=True)
-class Lengths:
-    """``platform`` [m] length of the platform's position polyline; ``platform_rotation``
-    [rad] summed absolute change of its angular coordinates (None for point platforms);
-    ``bases`` [m] summed length of every base's x-y polyline."""
-
-    platform: float
-    platform_rotation: float | None
-    bases: float
-
 
 def path_lengths(scenario: Scenario, path: Path) -> Lengths:
-    coords = scenario.robot.platform.model.pose_coords
-    lin = [k for k, c in enumerate(coords) if c in LINEAR]
-    ang = [k for k, c in enumerate(coords) if c not in LINEAR]
-    if len(path.states) < 2:
-        return Lengths(0.0, 0.0 if ang else None, 0.0)
-    P = np.array([np.asarray(s.platform, dtype=float) for s in path.states])
-    B = np.array([np.asarray(s.bases, dtype=float) for s in path.states])
-    dP = np.diff(P, axis=0)
-    plat = float(np.linalg.norm(dP[:, lin], axis=1).sum())
-    rot = float(np.abs(dP[:, ang]).sum()) if ang else None
-    bases = float(np.linalg.norm(np.diff(B[:, :, :2], axis=0), axis=2).sum())
-    return Lengths(plat, rot, bases)
+    """:func:`planner.planning.path.path_lengths` with the scenario robot's pose coordinates."""
+    return lengths_of(path, scenario.robot.platform.model.pose_coords)
 
 
 class SegmentCheckers:

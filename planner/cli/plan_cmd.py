@@ -3,12 +3,16 @@ DIR/path.json, DIR/plan.png (floor plan) and DIR/margin.png (mu along the path).
 
 from __future__ import annotations
 
-import os
 from pathlib import Path as FsPath
 
 import numpy as np
 
+from planner.atomic import save_figure_atomic
 from planner.errors import InputError
+
+
+def _save(fig, path):
+    return save_figure_atomic(fig, path, dpi=110, bbox_inches="tight")
 
 
 def register(sub) -> None:
@@ -77,12 +81,6 @@ def run(args) -> int:
         return 0
     print(f"{sc.name}: {path.planner} seed {path.seed}: FAILED after {path.planning_time:.2f} s: {path.reason}; wrote {out}/path.json")
     return 1
-
-
-def _save(fig, target: FsPath) -> None:
-    tmp = target.with_name(f".{target.stem}.tmp{os.getpid()}.png")
-    fig.savefig(tmp, dpi=110, bbox_inches="tight")
-    os.replace(tmp, target)
 
 
 def plot_plan(sc, path, target) -> None:

@@ -1,6 +1,6 @@
 """Export of timed trajectories: CSV, JSON and ROS ``trajectory_msgs/JointTrajectory`` YAML
 (:mod:`.writers`, column layout in :mod:`.table`), read back by :mod:`.reader`; figures in
-:mod:`.figures`; all files written atomically (:mod:`.atomic`)."""
+:mod:`.figures`; all files written atomically (:mod:`planner.atomic`)."""
 
 from planner.export.reader import ExportedTrajectory, load_trajectory
 from planner.export.writers import csv_text, json_text, ros_yaml_text, write_all

@@ -1,7 +1,7 @@
 """Writers of an exported trajectory: CSV (header row, one row per sample), JSON (the same
 columns plus accelerations, wheels, winch angles and metadata) and a ROS
 ``trajectory_msgs/msg/JointTrajectory`` message as YAML (readable without ROS). Every file
-is written atomically (:func:`planner.export.atomic.write_text_atomic`).
+is written atomically (:func:`planner.atomic.write_text_atomic`).
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from planner.export.atomic import write_text_atomic
+from planner.atomic import write_text_atomic
 from planner.export.table import columns, extras, table, units
 from planner.model.robot import Robot
 

@@ -24,6 +24,7 @@ from typing import Callable
 
 import numpy as np
 
+from planner.atomic import write_text_atomic
 from planner.jobs.model import Job, Task
 from planner.model.robot import frozen_array
 from planner.scenario.model import Scenario, Waypoint
@@ -73,12 +74,6 @@ class JobReport:
             lines.append(f"| {t.label} | {status} | {t.planner} | {t.planning_time:.2f} | {dur} | {mu} | "
                          f"{', '.join(t.files) or '-'} |")
         return "\n".join(lines) + "\n"
-
-
-def _atomic_text(path: FsPath, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
 
 
 def task_scenario(scenario: Scenario, task: Task, start, carried: float) -> Scenario:
@@ -153,8 +148,8 @@ def run_job(job: Job, out: str | os.PathLike | None = None, progress: Callable[[
             f"duration {dur}, min mu {res.min_margin:.3f})")
         results.append(res)
     report = JobReport(job.name, job.source, str(out_dir), results, time.perf_counter() - t0)
-    _atomic_text(out_dir / "report.json", json.dumps(report.to_dict(), indent=1, default=float))
-    _atomic_text(out_dir / "report.md", report.markdown())
+    write_text_atomic(out_dir / "report.json", json.dumps(report.to_dict(), indent=1, default=float))
+    write_text_atomic(out_dir / "report.md", report.markdown())
     return report
 
 

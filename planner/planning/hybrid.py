@@ -15,24 +15,15 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
-
-from planner.planning.path import Path
+from planner.planning.path import Path, path_lengths
 from planner.scenario.model import Scenario
 
 PLANNER_NAME = "hybrid"
 
 
-def path_lengths(path: Path) -> dict:
-    """Length of the platform's path (Euclidean in its pose coordinates: m, plus rad for
-    orientations) and the summed lengths [m] of the base paths in x, y."""
-    if len(path.states) < 2:
-        return {"platform": 0.0, "bases": 0.0}
-    P = np.array([s.platform for s in path.states], dtype=float)
-    B = np.array([s.bases for s in path.states], dtype=float)
-    plat = float(np.sum(np.linalg.norm(np.diff(P, axis=0), axis=1)))
-    bases = float(np.sum(np.linalg.norm(np.diff(B[:, :, :2], axis=0), axis=2)))
-    return {"platform": plat, "bases": bases}
+def _lengths(scenario: Scenario, path: Path) -> dict:
+    L = path_lengths(path, scenario.robot.platform.model.pose_coords)
+    return {"platform": L.platform, "bases": L.bases}
 
 
 def plan_hybrid(scenario: Scenario, seed: int | None = None, time_limit: float | None = None,
@@ -50,7 +41,7 @@ def plan_hybrid(scenario: Scenario, seed: int | None = None, time_limit: float |
     t0 = time.perf_counter()
     first = plan_scenario(scenario, seed_planner, time_limit, seed)
     seed_info = {"planner": first.planner, "status": first.status, "reason": first.reason,
-                 "planning_time": first.planning_time, "lengths": path_lengths(first) if first.ok else None}
+                 "planning_time": first.planning_time, "lengths": _lengths(scenario, first) if first.ok else None}
     out = plan_transcription(scenario, seed=first.seed, time_limit=time_limit, initial=first if first.ok else None,
                              **options)
     out.planner = PLANNER_NAME

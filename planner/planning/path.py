@@ -10,12 +10,12 @@ way-point index the state's segment leads to), plus ``extra`` (planner statistic
 from __future__ import annotations
 
 import json
-import os
 from dataclasses import dataclass, field
 from pathlib import Path as FsPath
 
 import numpy as np
 
+from planner.atomic import write_text_atomic
 from planner.errors import InputError
 from planner.model.loader import read_json
 from planner.model.config import Configuration
@@ -71,13 +71,8 @@ class Path:
         }
 
     def to_json(self, path) -> FsPath:
-        """Write path.json atomically (a temporary file beside it, then os.replace)."""
-        path = FsPath(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.name + f".tmp{os.getpid()}")
-        tmp.write_text(json.dumps(self.to_dict(), indent=1), encoding="utf-8")
-        os.replace(tmp, path)
-        return path
+        """Write path.json atomically (:func:`planner.atomic.write_text_atomic`)."""
+        return write_text_atomic(path, json.dumps(self.to_dict(), indent=1))
 
     @staticmethod
     def from_dict(d: dict, source: str = "path.json") -> "Path":
@@ -91,6 +86,39 @@ class Path:
                         states=states, extra=d.get("extra", {}))
         except (KeyError, TypeError, ValueError) as exc:
             raise InputError(source, "", f"not a path file: {exc!r}") from None
+
+
+#: pose coordinates measured in metres (the others are angles)
+LINEAR = ("x", "y", "z")
+
+
+@dataclass(frozen=True)
+class Lengths:
+    """``platform`` [m] length of the platform's position polyline; ``platform_rotation``
+    [rad] summed absolute change of its angular coordinates (None for point platforms);
+    ``bases`` [m] summed length of every base's x-y polyline, ``per_base`` (p,) each."""
+
+    platform: float
+    platform_rotation: float | None
+    bases: float
+    per_base: tuple[float, ...] = ()
+
+
+def path_lengths(path: Path, pose_coords: tuple[str, ...]) -> Lengths:
+    """Polyline lengths of ``path`` whose platform poses have coordinates ``pose_coords``
+    (the robot's ``platform.model.pose_coords``)."""
+    lin = [k for k, c in enumerate(pose_coords) if c in LINEAR]
+    ang = [k for k, c in enumerate(pose_coords) if c not in LINEAR]
+    if len(path.states) < 2:
+        p = len(path.states[0].bases) if path.states else 0
+        return Lengths(0.0, 0.0 if ang else None, 0.0, (0.0,) * p)
+    P = np.array([np.asarray(s.platform, dtype=float) for s in path.states])
+    B = np.array([np.asarray(s.bases, dtype=float) for s in path.states])
+    dP = np.diff(P, axis=0)
+    plat = float(np.linalg.norm(dP[:, lin], axis=1).sum())
+    rot = float(np.abs(dP[:, ang]).sum()) if ang else None
+    per_base = np.linalg.norm(np.diff(B[:, :, :2], axis=0), axis=2).sum(axis=0)
+    return Lengths(plat, rot, float(per_base.sum()), tuple(float(x) for x in per_base))
 
 
 def load_path(path) -> Path:

@@ -228,16 +228,6 @@ class ValidityChecker:
         return True
 
 
-@njit(cache=True)
-def lengths_within(ra, pose: np.ndarray, bases: np.ndarray, lmin: np.ndarray, lmax: np.ndarray) -> bool:
-    """Whether every cable length at the configuration lies in [lmin, lmax]."""
-    _, _, L, _ = cable_geometry(ra, pose, bases)
-    for i in range(L.shape[0]):
-        if L[i] < lmin[i] or L[i] > lmax[i]:
-            return False
-    return True
-
-
 def _wrap(a):
     return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
 

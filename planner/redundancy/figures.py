@@ -4,13 +4,17 @@ is written atomically (a temporary file beside it, then ``os.replace``)."""
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
 
+from planner.atomic import save_figure_atomic
 from planner.redundancy.maps import EfficiencyMap
 from planner.redundancy.study import RedundancyResult
+
+
+def save_figure(fig, path):
+    return save_figure_atomic(fig, path, format="png", dpi=130, bbox_inches="tight")
 
 
 def _plt():
@@ -19,13 +23,6 @@ def _plt():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     return plt
-
-
-def save_figure(fig, path: Path) -> None:
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    fig.savefig(tmp, format="png", dpi=130, bbox_inches="tight")
-    os.replace(tmp, path)
 
 
 def _edges(v: np.ndarray) -> np.ndarray:

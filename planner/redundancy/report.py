@@ -6,12 +6,12 @@ from __future__ import annotations
 import csv
 import io
 import json
-import os
 import time
 from pathlib import Path
 
 import numpy as np
 
+from planner.atomic import write_text_atomic
 from planner.redundancy.maps import efficiency_map
 from planner.redundancy.pareto import pick_spread
 from planner.redundancy.schedule import H_TARGET, N_SUB_MAX
@@ -21,12 +21,6 @@ from planner.redundancy.verify import check_schedule
 
 #: thesis figure numbers of the efficiency maps of the chosen points P1..P4
 MAP_FIGURES = ("6_4", "6_5", "6_6", "6_7")
-
-
-def _write(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
 
 
 def _num(x) -> float | None:
@@ -123,7 +117,7 @@ def run_study(task: RedundancyTask, t1_values, t2_values, out: str | Path, count
     }
     front_json = [{**r, "beta": front[q]["beta"].tolist(), "mu": [_num(v) for v in checks[q].mu],
                    "nu": [_num(v) for v in checks[q].nu]} for q, r in enumerate(rows)]
-    _write(out / "pareto_front.json", json.dumps(front_json, indent=1))
+    write_text_atomic(out / "pareto_front.json", json.dumps(front_json, indent=1))
     buf = io.StringIO()
     cols = ["label", "t1", "t2", "f1", "f2", "min_mu", "min_nu", "max_rho_dot", "max_cable_rate",
             "rho_at_pick", "rho_end", "constraints_ok", "contact_points"]
@@ -131,11 +125,11 @@ def run_study(task: RedundancyTask, t1_values, t2_values, out: str | Path, count
     w.writerow(cols)
     for r in rows:
         w.writerow([len(r["contact_points"]) if k == "contact_points" else r[k] for k in cols])
-    _write(out / "pareto_front.csv", buf.getvalue())
+    write_text_atomic(out / "pareto_front.csv", buf.getvalue())
     grid_json = {"t1": res.t1.tolist(), "t2": res.t2.tolist(),
                  "f2": [[_num(v) for v in row] for row in res.f2], "reason": res.reason.tolist(),
                  "reasons": {int(k): v for k, v in REASONS.items()}}
-    _write(out / "time_sets.json", json.dumps(grid_json))
+    write_text_atomic(out / "time_sets.json", json.dumps(grid_json))
     if figures:
         from planner.redundancy.figures import plot_efficiency_map, plot_front, plot_time_sets
 
@@ -144,8 +138,8 @@ def run_study(task: RedundancyTask, t1_values, t2_values, out: str | Path, count
         for q, (m, i) in enumerate(zip(maps, chosen_idx)):
             fig = MAP_FIGURES[q] if q < len(MAP_FIGURES) else f"extra_{q + 1}"
             plot_efficiency_map(m, front[i]["beta"], task.k1, f"P{q + 1}", out / f"fig{fig}_efficiency_P{q + 1}.png")
-    _write(out / "summary.json", json.dumps(summary, indent=1))
-    _write(out / "summary.md", markdown(summary))
+    write_text_atomic(out / "summary.json", json.dumps(summary, indent=1))
+    write_text_atomic(out / "summary.md", markdown(summary))
     return summary
 
 

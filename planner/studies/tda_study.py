@@ -16,6 +16,7 @@ from typing import Callable
 
 import numpy as np
 
+from planner.atomic import write_text_atomic
 from planner.model.config import Configuration
 from planner.model.loader import load_robot
 from planner.model.variants import robot_variant
@@ -207,8 +208,8 @@ def run_study(out_dir: str | Path = "results/tda_study", samples: int = 1001,
         res = run_case(case, samples)
         plot_case(res, out / f"{case.key}.png")
         summary[case.key] = res.summary()
-    _write_atomic(out / "summary.json", json.dumps(summary, indent=2))
-    _write_atomic(out / "summary.md", _markdown(summary))
+    write_text_atomic(out / "summary.json", json.dumps(summary, indent=2))
+    write_text_atomic(out / "summary.md", _markdown(summary))
     return summary
 
 
@@ -227,7 +228,3 @@ def _markdown(summary: dict) -> str:
     return "\n".join(lines)
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text, encoding="utf-8")
-    tmp.replace(path)

@@ -135,7 +135,7 @@ def time_and_export(scenario: Scenario, path: Path, method: str, out_dir, rate: 
     tensions and normalised ZMP)."""
     import json
 
-    from planner.export.atomic import write_text_atomic
+    from planner.atomic import write_text_atomic
     from planner.export.writers import write_all
     from planner.timing.samples import sample_trajectory
     from planner.verify import verify_file

@@ -4,7 +4,6 @@ an unreachable task is reported and the others are still planned and exported.""
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest

@@ -34,7 +34,7 @@ def test_small_run_writes_everything(tmp_path, capsys):
     assert s["pareto_size"] == len(front) >= 1 and s["all_pareto_constraints_ok"]
     assert all(len(p["beta"]) == 12 for p in front)
     assert s["task"]["masses_kg"] == [1.0, 2.5]
-    assert not list(out.glob("*.tmp"))
+    assert not list(out.glob("*.tmp*"))
 
 
 @pytest.mark.parametrize("argv,match", [
