@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, given
+from hypothesis import HealthCheck, assume, given
 from hypothesis import strategies as st
 from shapely.geometry import Point, Polygon
 
@@ -241,7 +241,10 @@ def test_centroid_independent_of_nullspace_basis(source, data):
 
 @pytest.mark.parametrize("base_conditions", [True, False], ids=["mcdpr", "cdpr"])
 @pytest.mark.parametrize("source", SOURCES)
-@examples(40)
+# infeasible cases are a minority for some sources (planar3-r5 without base rows): the
+# filter health check then fails at random; Hypothesis still raises Unsatisfiable if no
+# drawn case is infeasible, so the test cannot pass vacuously
+@examples(40, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 @given(data=st.data())
 def test_conflicts_are_an_irreducible_infeasible_subset(source, base_conditions, data):
     """The named conflict rows together with W t = w are infeasible (HiGHS), and dropping
