@@ -8,7 +8,13 @@ transcription's N steps with the way-points at their steps
 transcription from there. The result is the transcription's path (planner ``hybrid``);
 ``extra`` keeps the seed path's planner, status, time and length, so both can be compared.
 When the seed planner fails, the transcription starts from its default straight-line guess
-and ``extra["seed_path"]`` says why.
+and ``extra["seed_path"]`` says why. When IPOPT itself fails from the seed path (e.g. it
+reports local infeasibility: a seed that needs the bases faster than their speed limits
+at the transcription's steps, ``extra["seed_path"]["speed_ratio"]`` > 1, can leave IPOPT
+at a point of least infeasibility), the transcription is solved once more from the
+straight-line guess within the remaining time; ``extra["seed_path"]["retry"]`` then
+holds the first attempt's reason, and ``extra["initial"]`` which guess the result comes
+from.
 """
 
 from __future__ import annotations
@@ -31,7 +37,7 @@ def plan_hybrid(scenario: Scenario, seed: int | None = None, time_limit: float |
     """See the module docstring; ``time_limit`` [s] applies to the seed planner per segment
     (OMPL) or in total (iterative) and to IPOPT; ``options`` go to the transcription."""
     from planner.planning.multi_segment import plan_scenario
-    from planner.planning.transcription.planner import plan_transcription
+    from planner.planning.transcription.planner import SUCCESS, plan_transcription
 
     if seed_planner in (PLANNER_NAME, "transcription"):
         from planner.errors import InputError
@@ -42,9 +48,34 @@ def plan_hybrid(scenario: Scenario, seed: int | None = None, time_limit: float |
     first = plan_scenario(scenario, seed_planner, time_limit, seed)
     seed_info = {"planner": first.planner, "status": first.status, "reason": first.reason,
                  "planning_time": first.planning_time, "lengths": _lengths(scenario, first) if first.ok else None}
+    if first.ok:
+        seed_info["speed_ratio"] = seed_speed_ratio(scenario, first, **options)
     out = plan_transcription(scenario, seed=first.seed, time_limit=time_limit, initial=first if first.ok else None,
                              **options)
+    if first.ok and out.extra.get("ipopt_status") not in SUCCESS:
+        left = None if time_limit is None else time_limit - (time.perf_counter() - t0)
+        if left is None or left > 0:
+            seed_info["retry"] = f"from the {first.planner} path: {out.reason}"
+            out = plan_transcription(scenario, seed=first.seed, time_limit=left, **options)
     out.planner = PLANNER_NAME
     out.planning_time = time.perf_counter() - t0
     out.extra = {**out.extra, "seed_path": seed_info}
     return out
+
+
+def seed_speed_ratio(scenario: Scenario, path: Path, **options) -> float:
+    """Largest ratio of a base's or the platform's speed to its limit in ``path``
+    resampled to the transcription's steps (``options`` as for the transcription)."""
+    import numpy as np
+
+    from planner.planning.transcription.initial import initial_from_path
+    from planner.planning.transcription.settings import resolve
+
+    st = resolve(scenario, **{k: v for k, v in options.items() if k != "margin_repairs"})
+    X = initial_from_path(path, st.steps, st.waypoint_steps)
+    V = np.diff(X, axis=0) / st.dt
+    ratio = float(np.linalg.norm(V[:, :3], axis=1).max() / st.platform_speed)
+    for j, vmax in enumerate(st.base_speed):
+        if vmax > 0:
+            ratio = max(ratio, float(np.linalg.norm(V[:, 3 + 2 * j:5 + 2 * j], axis=1).max() / vmax))
+    return ratio

@@ -38,7 +38,11 @@ class CheckReport:
     more than ``tol`` (NaN: a verdict of the validity checker; an edge's is reported at
     its end step); ``margins`` (N,) exact capacity margins; ``worst`` the largest excess
     per kind of check (negative: every value inside with that slack); ``edges_checked``
-    and ``edges_invalid`` count the edges passed to ``ValidityChecker.motion``."""
+    and ``edges_invalid`` count the edges passed to ``ValidityChecker.motion``;
+    ``edge_reasons`` maps each invalid edge (0-based: from state e to e + 1) to the
+    checker's reason at its first invalid sample (``margin``, ``collision``, ...) and
+    ``edge_margins`` each edge whose reason is ``margin`` to the least capacity margin [N]
+    over the checker's samples of it."""
 
     violations: list[tuple[int, str, float]] = field(default_factory=list)
     margins: np.ndarray | None = None
@@ -46,10 +50,19 @@ class CheckReport:
     tol: float = 0.0
     edges_checked: int = 0
     edges_invalid: int = 0
+    edge_reasons: dict[int, str] = field(default_factory=dict)
+    edge_margins: dict[int, float] = field(default_factory=dict)
 
     @property
     def ok(self) -> bool:
         return not self.violations
+
+    @property
+    def only_edge_margins(self) -> bool:
+        """Whether the states hold and every violation is an edge whose margin dips below
+        margin_min between its steps (what raising the steps' margin floors can repair)."""
+        return (bool(self.violations) and len(self.violations) == len(self.edge_reasons)
+                and all(r == "margin" for r in self.edge_reasons.values()))
 
     def summary(self, limit: int = 5) -> str:
         if self.ok:
@@ -299,22 +312,36 @@ def check_states(scenario: Scenario, settings: Settings, platform: np.ndarray, b
         c0, c1 = Configuration(P[e], B[e]), Configuration(P[e + 1], B[e + 1])
         if not ch.motion(c0, c1):
             bad += 1
-            rep.violations.append((e + 2, f"edge from step {e + 1}: validity checker motion: {edge_failure(ch, c0, c1)}",
-                                   float("nan")))
+            reason, text = edge_failure(ch, c0, c1)
+            rep.edge_reasons[e] = reason
+            if reason == "margin":
+                rep.edge_margins[e] = edge_least_margin(ch, c0, c1)
+            rep.violations.append((e + 2, f"edge from step {e + 1}: validity checker motion: {text}", float("nan")))
     rep.edges_checked = N - 1
     rep.edges_invalid = bad
     rep.worst = worst
     return rep
 
 
-def edge_failure(checker: ValidityChecker, c0: Configuration, c1: Configuration) -> str:
-    """Why ``checker.motion(c0, c1)`` fails: the first of its samples that is invalid, as
-    ``<reason> <detail> at s = <fraction of the edge>``."""
+def _edge_samples(checker: ValidityChecker, c0: Configuration, c1: Configuration) -> list[tuple[float, Configuration]]:
+    """The checker's samples of the edge c0 -> c1 (as in ``checker.motion``): (s, config)."""
     k = checker.samples(c0, c1)
     s = np.linspace(0.0, 1.0, k + 1)[1:]
     poses, bases = interpolate(c0, c1, s)
-    for q in range(len(s)):
-        v = checker.explain(Configuration(poses[q], bases[q]))
+    return [(float(s[q]), Configuration(poses[q], bases[q])) for q in range(len(s))]
+
+
+def edge_failure(checker: ValidityChecker, c0: Configuration, c1: Configuration) -> tuple[str, str]:
+    """Why ``checker.motion(c0, c1)`` fails: the first of its samples that is invalid, as
+    (reason, ``<reason> <detail> at s = <fraction of the edge>``)."""
+    for s, cfg in _edge_samples(checker, c0, c1):
+        v = checker.explain(cfg)
         if not v.valid:
-            return f"{v.reason} {v.detail} at s = {s[q]:.3f}"
-    return "invalid (no sample explains it)"
+            return v.reason, f"{v.reason} {v.detail} at s = {s:.3f}"
+    return "unknown", "invalid (no sample explains it)"
+
+
+def edge_least_margin(checker: ValidityChecker, c0: Configuration, c1: Configuration) -> float:
+    """The least capacity margin [N] (the checker's payload) over the checker's samples of
+    the edge c0 -> c1."""
+    return float(min(checker.margin(cfg) for _, cfg in _edge_samples(checker, c0, c1)))

@@ -33,6 +33,10 @@ SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 #: within IPOPT's tolerance still pass the project's strict validity checker
 SAFETY = 1e-5
 OBJECTIVE = "-k3 sum mu + k4 sum |base step|^2"
+#: re-solves allowed when the only violations are margin dips between steps
+MARGIN_REPAIRS = 3
+#: a repaired step's margin floor is raised by this multiple of its edge's deficit
+REPAIR_GAIN = 1.5
 
 
 def ipopt_options(settings: Settings) -> dict:
@@ -108,7 +112,7 @@ def variable_bounds(built: pb.Built, scenario: Scenario, settings: Settings) -> 
 
 
 def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: float | None = None,
-                       initial: Path | None = None, **options) -> Path:
+                       initial: Path | None = None, margin_repairs: int = MARGIN_REPAIRS, **options) -> Path:
     """Plan ``scenario`` by direct transcription (see the module docstring).
 
     ``seed`` is recorded only (the method is deterministic); ``time_limit`` [s] bounds
@@ -119,7 +123,10 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
     ``ipopt_status``, ``iterations``, ``build_time``, ``solve_time``, ``total_time``,
     ``cache_hit``, ``objective``, ``dt``, ``step_times``, ``waypoint_steps``, the
     problem size, the epigraph margins, the check's summary and its edge counts
-    (``edges_checked``, ``edges_invalid``: edges that fail ``ValidityChecker.motion``)."""
+    (``edges_checked``, ``edges_invalid``: edges that fail ``ValidityChecker.motion``),
+    and ``margin_repairs``: the re-solves made because the margin dipped below
+    ``margin_min`` between steps (at most ``margin_repairs`` of them, see
+    :func:`_raise_margin_floors`; 0 turns them off)."""
     t_start = time.perf_counter()
     st = resolve(scenario, **options)
     robot = scenario.robot
@@ -144,26 +151,22 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
     ubg = np.where(pb.safety_upper(built) & np.isfinite(ubg), ubg - SAFETY, ubg)
     par = np.r_[X0[0], st.dt, st.k3, st.k4, rws[1:].reshape(-1)]
     built.deadline.deadline = np.inf if time_limit is None else time.perf_counter() + float(time_limit)
-    t_solve = time.perf_counter()
-    sol = built.solver(x0=w0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=par)
-    solve_time = time.perf_counter() - t_solve
-    stats = built.solver.stats()
-    status = str(stats.get("return_status", "unknown"))
-    iters = int(stats.get("iter_count", -1))
-    w = np.asarray(sol["x"], dtype=float).ravel()
-    blocks = built.layout.blocks(w, st.steps)
-    lay = built.layout
-    X = np.vstack([X0[:1], blocks[:, lay.x:lay.x + lay.nx]])
-    epi = blocks[:, lay.mu].copy()
-    P = X[:, :3].copy()
-    B = np.empty((st.steps, robot.p, 3))
-    B[:, :, :2] = X[:, 3:].reshape(st.steps, robot.p, 2)
-    B[:, :, 2] = built.yaw
-    # snap the fixed variables (way-points, the start) to their exact values
-    P[0], B[0] = np.asarray(scenario.start.platform), np.asarray(scenario.start.bases)
-    for k, wp in enumerate(scenario.waypoints):
-        P[st.waypoint_steps[k] - 1] = np.asarray(wp.platform, dtype=float)
-    report = check_states(scenario, st, P, B, rws, tol=st.tol, epigraph_mu=epi)
+    repairs: list[dict] = []
+    solve_time, iters = 0.0, 0
+    while True:
+        t_solve = time.perf_counter()
+        sol = built.solver(x0=w0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=par)
+        solve_time += time.perf_counter() - t_solve
+        stats = built.solver.stats()
+        status = str(stats.get("return_status", "unknown"))
+        iters += int(stats.get("iter_count", 0))
+        w = np.asarray(sol["x"], dtype=float).ravel()
+        P, B, epi = _states(built, scenario, st, X0[:1], w)
+        report = check_states(scenario, st, P, B, rws, tol=st.tol, epigraph_mu=epi)
+        if status not in SUCCESS or not report.only_edge_margins or len(repairs) >= margin_repairs:
+            break
+        repairs.append(_raise_margin_floors(lbx, built.layout, st, report))
+        w0 = np.clip(w, lbx, ubx)
     mu = report.margins
     states = []
     for e in range(st.steps):
@@ -190,7 +193,49 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
         "epigraph_margins": [float(v) for v in epi], "check": report.summary(10),
         "check_worst": {k: float(v) for k, v in report.worst.items()}, "k3": st.k3, "k4": st.k4,
         "edges_checked": report.edges_checked, "edges_invalid": report.edges_invalid,
+        "margin_repairs": repairs,
     }
     return Path(robot=robot.name, scenario=scenario.name, planner="transcription", seed=seed,
                 planning_time=total, status="exact" if ok else "failed", reason=reason,
                 objective=OBJECTIVE, states=states, extra=extra)
+
+
+def _states(built: pb.Built, scenario: Scenario, st: Settings, x_start: np.ndarray,
+            w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Platform positions (N, 3), base poses (N, p, 3) and epigraph margins (N - 1,) of the
+    decision vector ``w``, the start and the way-points snapped to their exact values."""
+    lay = built.layout
+    robot = scenario.robot
+    blocks = lay.blocks(w, st.steps)
+    X = np.vstack([x_start, blocks[:, lay.x:lay.x + lay.nx]])
+    P = X[:, :3].copy()
+    B = np.empty((st.steps, robot.p, 3))
+    B[:, :, :2] = X[:, 3:].reshape(st.steps, robot.p, 2)
+    B[:, :, 2] = built.yaw
+    P[0], B[0] = np.asarray(scenario.start.platform), np.asarray(scenario.start.bases)
+    for k, wp in enumerate(scenario.waypoints):
+        P[st.waypoint_steps[k] - 1] = np.asarray(wp.platform, dtype=float)
+    return P, B, blocks[:, lay.mu].copy()
+
+
+def _raise_margin_floors(lbx: np.ndarray, lay: pb.Layout, st: Settings, report) -> dict:
+    """Raise, in place, the margin floors of both ends of every edge whose margin dips
+    below ``margin_min`` between its steps, by ``REPAIR_GAIN`` times the dip's depth.
+
+    The NLP bounds the margin at the steps only; where it binds (length-dominated weights,
+    or a ``margin_min`` near what the scenario allows) the straight motion between two
+    steps can dip below it. Raising the ends' floors and re-solving from the previous
+    solution is the thesis' remedy for collisions between nodes (6.4.3: a larger safety
+    distance) applied to the margin. Returns the round's record: the edges (1-based end
+    steps) and the largest deficit [N]."""
+    S = len(lbx) // lay.size
+    col = np.arange(S) * lay.size + lay.mu
+    deficit = {e: st.margin_min - m for e, m in report.edge_margins.items()}
+    raise_by: dict[int, float] = {}
+    for e, d in deficit.items():
+        for state in (e, e + 1):
+            if state >= 1:  # state 0 is the fixed start, not a decision
+                raise_by[state] = max(raise_by.get(state, 0.0), REPAIR_GAIN * max(d, 0.0) + 1e-4)
+    for state, r in raise_by.items():
+        lbx[col[state - 1]] += r
+    return {"edges": sorted(e + 2 for e in deficit), "max_deficit": float(max(deficit.values()))}

@@ -1,0 +1,91 @@
+"""The direct transcription against the iterative planner on the thesis' experiment
+scenario (thesis Fig. 6.15): at the iterative path's own least margin the transcription's
+base paths are shorter; with length-dominated weights the margin can dip below its floor
+between steps, which the planner repairs by raising the steps' floors (or, with repairs
+off, reports as a failed edge). Edges are re-checked here densely with the fast margin
+evaluator, not with the planner's check."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planner.model.config import Configuration
+from planner.planning.multi_segment import plan_scenario
+from planner.planning.path import path_lengths
+from planner.planning.transcription import plan_transcription
+from planner.planning.validity import interpolate
+from planner.scenario import load_scenario
+from planner.wrench.capacity_margin import required_wrench_set
+from planner.wrench.fast_margin import evaluator
+
+#: samples per edge of the dense re-check
+DENSE = 60
+
+
+@pytest.fixture(scope="module")
+def experiment():
+    sc = load_scenario("mopick_experiment")
+    it = plan_scenario(sc, "iterative", None, 1)
+    assert it.ok, it.reason
+    return sc, it, float(it.margins.min())
+
+
+def _least_edge_margins(sc, path) -> np.ndarray:
+    """(N - 1,) least margin over DENSE samples of each edge, with the payload of the
+    segment the edge ends in."""
+    robot = sc.robot
+    ev = evaluator(robot)
+    payloads = sc.payloads()
+    start = Configuration(np.asarray(sc.start.platform), np.asarray(sc.start.bases))
+    rws = {}
+    out = []
+    s = np.linspace(0.0, 1.0, DENSE + 1)
+    for a, b in zip(path.states, path.states[1:]):
+        pay = payloads[b.segment]
+        if pay not in rws:
+            rws[pay] = required_wrench_set(robot, start, pay, np.asarray(sc.planning.rws_box, dtype=float))
+        P, B = interpolate(Configuration(a.platform, a.bases), Configuration(b.platform, b.bases), s)
+        out.append(ev.batch(P, B, np.repeat(rws[pay][None], len(s), axis=0)).min())
+    return np.array(out)
+
+
+def test_transcription_bases_shorter_than_iterative_at_equal_margin(experiment):
+    sc, it, mu_it = experiment
+    tr = plan_scenario(sc, "transcription", None, 1, k4=60.0, margin_min=mu_it)
+    assert tr.ok, tr.reason
+    coords = sc.robot.platform.model.pose_coords
+    L_it, L_tr = path_lengths(it, coords), path_lengths(tr, coords)
+    assert tr.margins.min() >= mu_it - 1e-6
+    assert L_tr.bases < 0.8 * L_it.bases, (L_tr.bases, L_it.bases)
+    assert _least_edge_margins(sc, tr).min() >= mu_it - 1e-6
+
+
+def test_margin_dip_between_steps_repaired_or_reported(experiment):
+    sc, _, mu_it = experiment
+    # pure base-length objective with the margin floor at the iterative path's least margin:
+    # the floor binds, and the straight motion between two binding steps dips below it
+    bare = plan_transcription(sc, k3=0.0, k4=1.0, margin_min=mu_it, margin_repairs=0)
+    assert not bare.ok
+    assert "edge from step" in bare.reason and "capacity margin" in bare.reason, bare.reason
+    assert _least_edge_margins(sc, bare).min() < mu_it - 1e-3
+    fixed = plan_transcription(sc, k3=0.0, k4=1.0, margin_min=mu_it)
+    assert fixed.ok, fixed.reason
+    rounds = fixed.extra["margin_repairs"]
+    assert 1 <= len(rounds) <= 3 and all(r["max_deficit"] > 0 for r in rounds)
+    assert fixed.extra["edges_invalid"] == 0
+    assert _least_edge_margins(sc, fixed).min() >= mu_it - 1e-6
+
+
+def test_hybrid_retries_from_straight_lines_when_ipopt_fails_from_its_seed():
+    from planner.planning.hybrid import plan_hybrid
+
+    sc = load_scenario("mopick_iterative")
+    # the iterative path resampled to the transcription's 58 steps needs base M3 at ~2.8x
+    # its speed limit; IPOPT stops at a point of local infeasibility from there
+    p = plan_hybrid(sc, seed=1, seed_planner="iterative")
+    seed = p.extra["seed_path"]
+    assert seed["status"] == "exact" and seed["speed_ratio"] > 1.0
+    assert "Infeasible" in seed["retry"], seed.get("retry")
+    assert p.ok, p.reason
+    assert p.extra["initial"] == "straight lines" and p.extra["edges_invalid"] == 0
