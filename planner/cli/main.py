@@ -46,7 +46,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 VALUE_OPTIONS = {"--platform", "--bases", "--wrench", "--payload", "--config", "--out", "--rws-box", "--grid", "--twist",
-                 "--twist-box", "--duration", "--rate", "--time", "--seed"}
+                 "--twist-box", "--duration", "--rate", "--time", "--seed", "--margin-min"}
 
 
 def main(argv: list[str] | None = None) -> int:

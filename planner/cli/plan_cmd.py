@@ -32,6 +32,15 @@ def register(sub) -> None:
                    help="time limit [s]: per segment for OMPL planners (default: the scenario's), the whole run "
                    "for iterative, IPOPT's for transcription")
     p.add_argument("--objective", default="length", choices=OBJECTIVES, help="optimization objective (default length)")
+    p.add_argument("--margin-min", type=float, default=None, metavar="N",
+                   help="least capacity margin [N] at every state, instead of the scenario's planning.margin_min")
+    p.add_argument("--seed-planner", default=None, metavar="NAME",
+                   help="with --planner hybrid: the planner of the initial guess (an OMPL name or iterative; "
+                   "default RRTConnect)")
+    p.add_argument("--set", action="append", default=None, metavar="KEY=VALUE",
+                   help="a planner option, repeatable: for transcription / hybrid a [transcription] field (k3, k4, "
+                   "steps, waypoint_steps, dt, ...) or tol, max_iter, margin_repairs; for iterative an "
+                   "IterativeOptions field (step, max_iterations, ...); values as in TOML (60, [8, 32, 47], true)")
     p.add_argument("--seed", type=int, default=None, metavar="N", help="random seed (default: random, recorded)")
     p.add_argument("--out", default="results/plan", metavar="DIR", help="output directory (default results/plan)")
     p.add_argument("--no-figures", action="store_true", help="write path.json only")
@@ -46,6 +55,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from planner.cli.planner_options import apply, parse_set
     from planner.planning.multi_segment import check_planner_name, plan_scenario
     from planner.scenario import load_scenario
 
@@ -56,8 +66,22 @@ def run(args) -> int:
         raise InputError("--time", "", f"must be > 0 s, got {args.time}")
     if args.seed is not None and args.seed < 0:
         raise InputError("--seed", "", f"must be >= 0, got {args.seed}")
+    options = parse_set(getattr(args, "set", None))
     sc = load_scenario(args.scenario)
-    path = plan_scenario(sc, args.planner, args.time, args.seed, args.objective)
+    if getattr(args, "margin_min", None) is not None:
+        from planner.scenario.loader import with_overrides
+
+        sc = with_overrides(sc, "--margin-min", planning={"margin_min": args.margin_min})
+    sc, kwargs = apply(sc, args.planner, options)
+    if getattr(args, "seed_planner", None) is not None:
+        if args.planner != "hybrid":
+            raise InputError("--seed-planner", "", f"only with --planner hybrid (got --planner {args.planner})")
+        try:
+            check_planner_name(args.seed_planner)
+        except InputError as exc:
+            raise InputError("--seed-planner", "", exc.problem) from None
+        kwargs["seed_planner"] = args.seed_planner
+    path = plan_scenario(sc, args.planner, args.time, args.seed, args.objective, **kwargs)
     out = FsPath(args.out)
     out.mkdir(parents=True, exist_ok=True)
     path.to_json(out / "path.json")

@@ -218,3 +218,35 @@ def load_scenario(path: str | Path) -> Scenario:
     """Load a scenario file. Shipped scenarios can be named without a path: ``mopick_test``."""
     p = shipped_file(path, SCENARIOS_DIR, "scenarios")
     return scenario_from_dict(read_toml(p), source=str(p), base_dir=p.parent)
+
+
+def with_overrides(scenario: Scenario, source: str, planning: dict | None = None,
+                   transcription: dict | None = None) -> Scenario:
+    """``scenario`` with fields of its ``[planning]`` and ``[transcription]`` tables
+    replaced by ``planning`` and ``transcription`` (field name -> value), validated as in a
+    scenario file; errors name ``source`` (e.g. ``--set``) and the field."""
+    from dataclasses import asdict, replace
+
+    out = scenario
+    if planning:
+        cur = scenario.planning
+        raw = {"margin_min": cur.margin_min, "rws_box": [float(v) for v in cur.rws_box], "d_min": cur.d_min,
+               "clearance": cur.clearance, "time": cur.time, **planning}
+        try:
+            p = PlanningSpec.model_validate(raw)
+        except ValidationError as err:
+            fld, msg = _first_error(err, raw)
+            raise InputError(source, f"planning.{fld}", msg) from None
+        out = replace(out, planning=PlanningSettings(float(p.margin_min), frozen_array(p.rws_box), float(p.d_min),
+                                                     float(p.clearance), float(p.time)))
+    if transcription:
+        cur = {k: (list(v) if isinstance(v, tuple) else v)
+               for k, v in asdict(scenario.transcription or TranscriptionSettings()).items() if v is not None}
+        raw = {**cur, **transcription}
+        try:
+            t = TranscriptionSpec.model_validate(raw)
+        except ValidationError as err:
+            fld, msg = _first_error(err, raw)
+            raise InputError(source, f"transcription.{fld}", msg) from None
+        out = replace(out, transcription=_transcription(t, len(scenario.waypoints), source))
+    return out
