@@ -51,7 +51,8 @@ def _run(sc, label: str, planner: str, seed: int, group: str, **opts) -> dict:
     row = {"scenario": sc.name, "planner": label, "group": group, "options": opts, "ok": p.ok, "reason": p.reason,
            "time": wall, "platform_length": L and L.platform, "base_length": L and L.bases,
            "per_base": list(L.per_base) if p.ok else None,
-           "min_margin": float(p.margins.min()) if p.ok else None,
+           "min_margin": float(p.margins.min()) if p.ok else None, "k4": p.extra.get("k4"),
+           "margin_repairs": len(p.extra.get("margin_repairs", [])),
            "states": len(p.states), "bases": [b.name for b in sc.robot.bases]}
     print(f"{sc.name} {label}: {p.status} in {wall:.2f} s"
           + (f", platform {L.platform:.2f} m, bases {L.bases:.2f} m, min mu {p.margins.min():.3f}"
@@ -108,14 +109,15 @@ def main(argv=None) -> int:
              "- transcription k4=K: base-motion weight K at the scenario's margin_min (the trade-off).", "",
              "## At equal margin", ""] + [f"- {v}" for v in verdicts] + ["",
              "## All runs", "",
-             "| scenario | planner | status | time [s] | platform path [m] | base paths, total [m] | min mu |",
-             "|---|---|---|---|---|---|---|"]
+             "| scenario | planner | status | time [s] | platform path [m] | base paths, total [m] | min mu | margin repairs |",
+             "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if r["ok"]:
             lines.append(f"| {r['scenario']} | {r['planner']} | solved | {r['time']:.2f} | {r['platform_length']:.2f} | "
-                         f"{r['base_length']:.2f} | {r['min_margin']:.3f} |")
+                         f"{r['base_length']:.2f} | {r['min_margin']:.3f} | {r['margin_repairs']} |")
         else:
-            lines.append(f"| {r['scenario']} | {r['planner']} | failed: {r['reason']} | {r['time']:.2f} | - | - | - |")
+            lines.append(f"| {r['scenario']} | {r['planner']} | failed: {r['reason']} | {r['time']:.2f} | - | - | - | "
+                         f"{r['margin_repairs']} |")
     write_text_atomic(out / "compare.md", "\n".join(lines) + "\n")
     _figures(rows, out)
     print("\n".join(lines))
@@ -152,12 +154,12 @@ def _figures(rows: list[dict], out: Path) -> None:
     for ax, name in zip(axes[0], scen):
         rs = [r for r in rows if r["scenario"] == name and r["ok"]]
         sweep = sorted((r for r in rs if r["planner"] == "transcription" or r["group"] == "sweep"),
-                       key=lambda r: r["options"].get("k4", 0.6))
+                       key=lambda r: r["k4"])
         if sweep:
             ax.plot([r["min_margin"] for r in sweep], [r["base_length"] for r in sweep], "o:", color="tab:orange",
                     label="transcription, k4 sweep (k4 order)")
             for r in sweep:
-                ax.annotate(f"k4={r['options'].get('k4', 0.6):g}", (r["min_margin"], r["base_length"]), fontsize=6,
+                ax.annotate(f"k4={r['k4']:g}", (r["min_margin"], r["base_length"]), fontsize=6,
                             xytext=(3, 3), textcoords="offset points")
         styles = {"iterative": dict(marker="s", color="black", ms=8),
                   "RRTConnect": dict(marker="^", color="tab:gray", ms=8),

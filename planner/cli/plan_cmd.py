@@ -101,10 +101,16 @@ def run(args) -> int:
     if path.ok:
         mu = path.margins
         print(f"{sc.name}: {path.planner} seed {path.seed}: {len(sc.waypoints)} way-points, {len(path.states)} states "
-              f"in {path.planning_time:.2f} s; min margin {mu.min():.3f} (>= {sc.planning.margin_min:g}); wrote {out}/path.json")
+              f"in {path.planning_time:.2f} s; min margin {mu.min():.3f} (>= {sc.planning.margin_min:g})"
+              f"{_repairs(path)}; wrote {out}/path.json")
         return 0
     print(f"{sc.name}: {path.planner} seed {path.seed}: FAILED after {path.planning_time:.2f} s: {path.reason}; wrote {out}/path.json")
     return 1
+
+
+def _repairs(path) -> str:
+    n = len(path.extra.get("margin_repairs", []))
+    return f" after {n} margin repair{'s' if n > 1 else ''}" if n else ""
 
 
 def plot_plan(sc, path, target) -> None:

@@ -17,8 +17,8 @@ import tomllib
 from planner.errors import InputError
 from planner.scenario.model import Scenario
 
-#: solver options of the transcription (and hybrid) planner: name -> (type, least value)
-SOLVER_OPTIONS = {"tol": (float, 0.0), "max_iter": (int, 1), "margin_repairs": (int, 0)}
+#: solver options of the transcription (and hybrid) planner: name -> (type, least value, largest value)
+SOLVER_OPTIONS = {"tol": (float, 0.0, 1.0), "max_iter": (int, 1, 2 ** 31 - 1), "margin_repairs": (int, 0, 100)}
 TABLE_PLANNERS = ("transcription", "hybrid")
 
 
@@ -56,11 +56,12 @@ def apply(scenario: Scenario, planner: str, options: dict) -> tuple[Scenario, di
             if k not in SOLVER_OPTIONS:
                 raise InputError("--set", k, f"unknown option of the {planner} planner; choose from "
                                  f"{', '.join(sorted(fields | set(SOLVER_OPTIONS)))}")
-            kind, least = SOLVER_OPTIONS[k]
+            kind, least, most = SOLVER_OPTIONS[k]
             ok = (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-                  and (kind is float or isinstance(v, int)) and (v > least if kind is float else v >= least))
+                  and (kind is float or isinstance(v, int)) and (v > least if kind is float else v >= least)
+                  and v <= most)
             if not ok:
-                need = f"a number > {least:g}" if kind is float else f"an integer >= {least}"
+                need = f"a number in ({least:g}, {most:g}]" if kind is float else f"an integer from {least} to {most}"
                 raise InputError("--set", k, f"must be {need}, got {v!r}")
             kwargs[k] = kind(v)
         return with_overrides(scenario, "--set", transcription=table), kwargs

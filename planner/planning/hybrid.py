@@ -12,7 +12,7 @@ and ``extra["seed_path"]`` says why. When IPOPT itself fails from the seed path 
 reports local infeasibility: a seed that needs the bases faster than their speed limits
 at the transcription's steps, ``extra["seed_path"]["speed_ratio"]`` > 1, can leave IPOPT
 at a point of least infeasibility), the transcription is solved once more from the
-straight-line guess within the remaining time; ``extra["seed_path"]["retry"]`` then
+straight-line guess (with the same IPOPT time limit); ``extra["seed_path"]["retry"]`` then
 holds the first attempt's reason, and ``extra["initial"]`` which guess the result comes
 from.
 """
@@ -53,10 +53,8 @@ def plan_hybrid(scenario: Scenario, seed: int | None = None, time_limit: float |
     out = plan_transcription(scenario, seed=first.seed, time_limit=time_limit, initial=first if first.ok else None,
                              **options)
     if first.ok and out.extra.get("ipopt_status") not in SUCCESS:
-        left = None if time_limit is None else time_limit - (time.perf_counter() - t0)
-        if left is None or left > 0:
-            seed_info["retry"] = f"from the {first.planner} path: {out.reason}"
-            out = plan_transcription(scenario, seed=first.seed, time_limit=left, **options)
+        seed_info["retry"] = f"from the {first.planner} path: {out.reason}"
+        out = plan_transcription(scenario, seed=first.seed, time_limit=time_limit, **options)
     out.planner = PLANNER_NAME
     out.planning_time = time.perf_counter() - t0
     out.extra = {**out.extra, "seed_path": seed_info}

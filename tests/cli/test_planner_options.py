@@ -48,9 +48,10 @@ def test_transcription_fields_go_to_the_table_and_solver_options_to_kwargs():
     ({"steps": 4.5}, ["transcription.steps", "integer"]),
     ({"waypoint_steps": [8, 32]}, ["transcription.waypoint_steps", "one step per way-point"]),
     ({"kk": 1}, ["kk", "unknown option", "k4", "margin_repairs"]),
-    ({"max_iter": 0}, ["max_iter", "integer >= 1"]),
-    ({"tol": -1e-6}, ["tol", "number > 0"]),
-    ({"margin_repairs": 1.5}, ["margin_repairs", "integer >= 0"]),
+    ({"max_iter": 0}, ["max_iter", "integer from 1 to"]),
+    ({"max_iter": 2 ** 31}, ["max_iter", "integer from 1 to 2147483647"]),
+    ({"tol": -1e-6}, ["tol", "number in (0, 1]"]),
+    ({"margin_repairs": 1.5}, ["margin_repairs", "integer from 0 to 100"]),
 ])
 def test_transcription_option_errors(opts, words):
     with pytest.raises(InputError) as exc:

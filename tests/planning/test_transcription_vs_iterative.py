@@ -89,3 +89,30 @@ def test_hybrid_retries_from_straight_lines_when_ipopt_fails_from_its_seed():
     assert "Infeasible" in seed["retry"], seed.get("retry")
     assert p.ok, p.reason
     assert p.extra["initial"] == "straight lines" and p.extra["edges_invalid"] == 0
+
+
+def test_raise_margin_floors_raises_both_ends_of_each_dipping_edge_only():
+    from types import SimpleNamespace
+
+    from planner.planning.transcription.check import CheckReport
+    from planner.planning.transcription.planner import REPAIR_GAIN, _raise_margin_floors
+
+    S, size, col = 6, 5, 2  # 6 decided steps (states 1..6; state 0 is the start), mu at column 2
+    lay = SimpleNamespace(size=size, mu=col)
+    lbx = np.zeros(S * size)
+    lbx[col::size] = 1.0  # margin floors
+    rep = CheckReport(edge_reasons={0: "margin", 3: "margin", 4: "margin"},
+                      edge_margins={0: 0.9, 3: 0.8, 4: 0.95})
+    out = _raise_margin_floors(lbx, lay, SimpleNamespace(margin_min=1.0), rep)
+    floors = lbx[col::size]
+    # edge 0 (start -> state 1): only state 1 (block 0); edges 3 and 4 share state 4 (block 3),
+    # which takes the larger raise
+    expect = np.ones(S)
+    expect[0] += REPAIR_GAIN * 0.1 + 1e-4
+    expect[2] += REPAIR_GAIN * 0.2 + 1e-4  # state 3
+    expect[3] += REPAIR_GAIN * 0.2 + 1e-4  # state 4 (edges 3 and 4)
+    expect[4] += REPAIR_GAIN * 0.05 + 1e-4  # state 5
+    assert np.allclose(floors, expect)
+    others = np.delete(lbx, np.arange(col, S * size, size))
+    assert np.all(others == 0.0)  # nothing but the margin floors moves
+    assert out["edges"] == [2, 5, 6] and np.isclose(out["max_deficit"], 0.2)

@@ -62,7 +62,8 @@ class CheckReport:
         """Whether the states hold and every violation is an edge whose margin dips below
         margin_min between its steps (what raising the steps' margin floors can repair)."""
         return (bool(self.violations) and len(self.violations) == len(self.edge_reasons)
-                and all(r == "margin" for r in self.edge_reasons.values()))
+                and all(r == "margin" for r in self.edge_reasons.values())
+                and all(np.isfinite(m) for m in self.edge_margins.values()))
 
     def summary(self, limit: int = 5) -> str:
         if self.ok:

@@ -16,6 +16,7 @@ import time
 
 import numpy as np
 
+from planner.errors import InputError
 from planner.model.config import Configuration
 from planner.planning.path import Path, PathState
 from planner.planning.transcription import problem as pb
@@ -126,8 +127,15 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
     (``edges_checked``, ``edges_invalid``: edges that fail ``ValidityChecker.motion``),
     and ``margin_repairs``: the re-solves made because the margin dipped below
     ``margin_min`` between steps (at most ``margin_repairs`` of them, see
-    :func:`_raise_margin_floors`; 0 turns them off)."""
+    :func:`_raise_margin_floors`; 0 turns them off), each with its edges, deficit, IPOPT
+    status, iterations and solve time. ``iterations`` and ``solve_time`` are totals over
+    all solves (``max_iter`` and ``time_limit`` apply per solve and to the whole run
+    respectively); ``ipopt_status`` and ``objective`` are those of the returned solution.
+    No re-solve starts after the time limit, and a re-solve IPOPT does not accept leaves
+    the previous solution (and its violations) as the result."""
     t_start = time.perf_counter()
+    if not (isinstance(margin_repairs, int) and not isinstance(margin_repairs, bool) and margin_repairs >= 0):
+        raise InputError("plan_transcription", "margin_repairs", f"must be an integer >= 0, got {margin_repairs!r}")
     st = resolve(scenario, **options)
     robot = scenario.robot
     seg = st.segment_of_step()
@@ -153,20 +161,30 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
     built.deadline.deadline = np.inf if time_limit is None else time.perf_counter() + float(time_limit)
     repairs: list[dict] = []
     solve_time, iters = 0.0, 0
+    kept = None  # the last solve IPOPT accepted, kept when a repair's re-solve does not succeed
     while True:
         t_solve = time.perf_counter()
         sol = built.solver(x0=w0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=par)
-        solve_time += time.perf_counter() - t_solve
+        dt_solve = time.perf_counter() - t_solve
+        solve_time += dt_solve
         stats = built.solver.stats()
         status = str(stats.get("return_status", "unknown"))
-        iters += int(stats.get("iter_count", 0))
+        n_it = int(stats.get("iter_count", 0))
+        iters += n_it
         w = np.asarray(sol["x"], dtype=float).ravel()
+        if repairs:
+            repairs[-1].update(status=status, iterations=n_it, solve_time=dt_solve)
+            if status not in SUCCESS:  # keep the previous solution; say why the repair stopped
+                break
         P, B, epi = _states(built, scenario, st, X0[:1], w)
         report = check_states(scenario, st, P, B, rws, tol=st.tol, epigraph_mu=epi)
-        if status not in SUCCESS or not report.only_edge_margins or len(repairs) >= margin_repairs:
+        kept = (sol, status, n_it, w, P, B, epi, report)
+        if (status not in SUCCESS or not report.only_edge_margins or len(repairs) >= margin_repairs
+                or time.perf_counter() >= built.deadline.deadline):
             break
         repairs.append(_raise_margin_floors(lbx, built.layout, st, report))
         w0 = np.clip(w, lbx, ubx)
+    sol, status, last_iters, w, P, B, epi, report = kept
     mu = report.margins
     states = []
     for e in range(st.steps):
@@ -180,9 +198,13 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
     if ok:
         reason = ""
     elif status not in SUCCESS:
-        reason = f"IPOPT: {status} after {iters} iterations" + ("" if report.ok else f"; check: {report.summary(3)}")
+        reason = f"IPOPT: {status} after {last_iters} iterations" + ("" if report.ok else f"; check: {report.summary(3)}")
     else:
         reason = f"IPOPT: {status}, but the independent check failed: {report.summary(3)}"
+        if repairs and repairs[-1].get("status", status) not in SUCCESS:
+            reason += f" (margin repair {len(repairs)} stopped: IPOPT {repairs[-1]['status']})"
+        elif repairs:
+            reason += f" (after {len(repairs)} margin repairs)"
     total = time.perf_counter() - t_start
     extra = {
         "ipopt_status": status, "iterations": iters, "build_time": build_time, "solve_time": solve_time,

@@ -159,8 +159,15 @@ def resolve(scenario: Scenario, **options) -> Settings:
         raise InputError(src, "transcription.platform_z", f"the range {list(z)} must contain the start and "
                          f"way-point heights {zs}")
     margin_min = float(options.get("margin_min", scenario.planning.margin_min))
+    if not math.isfinite(margin_min):
+        raise InputError("plan_transcription", "margin_min", f"must be a finite number, got {margin_min!r}")
+    tol, max_iter = options.get("tol", 1e-6), options.get("max_iter", 1000)
+    if not (isinstance(tol, (int, float)) and math.isfinite(tol) and 0 < tol <= 1):
+        raise InputError("plan_transcription", "tol", f"must be a number in (0, 1], got {tol!r}")
+    if not (isinstance(max_iter, int) and not isinstance(max_iter, bool) and 1 <= max_iter <= 2 ** 31 - 1):
+        raise InputError("plan_transcription", "max_iter", f"must be an integer from 1 to 2147483647, got {max_iter!r}")
     profile_time = float(t.profile_time) if t.profile_time is not None else (steps - 1) * float(t.dt)
     return Settings(steps=steps, waypoint_steps=ws, dt=float(t.dt), k3=float(t.k3), k4=float(t.k4),
                     base_speed=base_speed, platform_speed=platform_speed, cable_speed=cable_speed,
                     platform_z=(float(z[0]), float(z[1])), profile_time=profile_time, margin_min=margin_min,
-                    tol=float(options.get("tol", 1e-6)), max_iter=int(options.get("max_iter", 1000)))
+                    tol=float(tol), max_iter=int(max_iter))
