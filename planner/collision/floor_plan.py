@@ -4,6 +4,8 @@ stand."""
 
 from __future__ import annotations
 
+import math
+
 from shapely.geometry import Point, Polygon, box
 from shapely.geometry.base import BaseGeometry
 from shapely.ops import unary_union
@@ -11,34 +13,48 @@ from shapely.ops import unary_union
 from planner.scenario.model import Box, Cylinder, Obstacle, Scenario
 
 
+#: segments per quarter circle of the polygonised circles
+QUAD_SEGS = 32
+#: a polygonised circle (vertices on it) of radius r / CIRCUMSCRIBE contains the true circle of radius r
+CIRCUMSCRIBE = math.cos(math.pi / (4 * QUAD_SEGS))
+
+
 def footprint(obstacle: Obstacle) -> Polygon:
     """The obstacle's projection on the floor."""
     if isinstance(obstacle, Box):
         return Polygon(obstacle.footprint())
     if isinstance(obstacle, Cylinder):
-        return Point(obstacle.center).buffer(obstacle.radius, quad_segs=32)
+        return Point(obstacle.center).buffer(obstacle.radius, quad_segs=QUAD_SEGS)
     raise TypeError(obstacle)
 
 
-def inflated(obstacle: Obstacle, base_radius: float, clearance: float = 0.0) -> BaseGeometry:
+def inflated(obstacle: Obstacle, base_radius: float, clearance: float = 0.0, margin: float = 0.0) -> BaseGeometry:
     """The footprint grown as the collision checker sees it, then by a circular base's
-    radius: a base centre outside it keeps the base body clear of the obstacle.
+    radius (and ``margin`` [m] more): a base centre outside it keeps the base body clear of
+    the obstacle.
 
     The checker inflates a box by ``clearance`` on every side (a bigger box: square
     corners, hence a mitred buffer here) and a cylinder in radius; the base radius then
-    rounds every corner."""
+    rounds every corner. The polygon's arcs circumscribe the true ones (radii divided by
+    ``CIRCUMSCRIBE``), so the polygon contains the true region."""
+    grow = (base_radius + margin) / CIRCUMSCRIBE
+    if isinstance(obstacle, Cylinder):
+        return Point(obstacle.center[:2]).buffer((obstacle.radius + clearance) / CIRCUMSCRIBE + grow,
+                                                 quad_segs=QUAD_SEGS)
     grown = footprint(obstacle).buffer(clearance, join_style="mitre") if clearance > 0 else footprint(obstacle)
-    return grown.buffer(base_radius, quad_segs=32)
+    return grown.buffer(grow, quad_segs=QUAD_SEGS)
 
 
-def free_space(scenario: Scenario, base_radius: float) -> BaseGeometry:
+def free_space(scenario: Scenario, base_radius: float, margin: float = 0.0) -> BaseGeometry:
     """Where the centre of a circular base of ``base_radius`` may stand: the floor bounds
-    (shrunk by the radius) minus every obstacle inflated by radius plus clearance."""
+    (shrunk by the radius) minus every obstacle inflated by radius plus clearance (and
+    ``margin`` [m] more, see :func:`inflated`)."""
     (x0, y0), (x1, y1) = scenario.floor
     floor = box(x0 + base_radius, y0 + base_radius, x1 - base_radius, y1 - base_radius)
     c = scenario.planning.clearance
-    blocked = unary_union([inflated(o, base_radius, c) for o in scenario.obstacles]) if scenario.obstacles else Polygon()
-    return floor.difference(blocked)
+    if not scenario.obstacles:
+        return floor
+    return floor.difference(unary_union([inflated(o, base_radius, c, margin) for o in scenario.obstacles]))
 
 
 def draw_floor_plan(ax, scenario: Scenario, base_radius: float | None = None) -> None:

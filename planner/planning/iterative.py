@@ -16,7 +16,7 @@ Per segment (platform from p_i to p_{i+1}):
    in the directions of its grid, in the base's frame: ``diff-drive`` forward, backward
    and the four diagonals (7 options with staying); ``holonomic`` also left and right (9);
    ``x-only`` forward and backward (3); ``fixed`` stays. A base's step is collision-free
-   when the straight step lies in its free floor (:func:`free_floor`: obstacles inflated by
+   when the straight step lies in its free floor (:func:`planner.collision.floor_plan.free_space`: obstacles inflated by
    clearance and base radius as the collision checker inflates them, floor bounds shrunk by
    the radius). All combinations of the bases' collision-free options (7^4 = 2401 for
    MoPICK) in which no two bases come closer than max(d_min, r_j + r_k) during their
@@ -92,6 +92,7 @@ from dataclasses import dataclass, field, fields, replace
 import numpy as np
 import shapely
 
+from planner.collision.floor_plan import free_space
 from planner.errors import InputError
 from planner.model.config import Configuration
 from planner.planning.path import Path, PathState
@@ -238,38 +239,9 @@ class _Margins:
         return np.array([self.checker.margin(Configuration(p, b)) for p, b in zip(poses, bases)])
 
 
-#: extra inflation [m] of the free floor's obstacles: covers the polygonal approximation
-#: of round buffers (a sagitta of about 1e-4 m at quad_segs=16) and FCL's tolerances
+#: extra inflation [m] of the free floor's obstacles (beyond the collision checker's):
+#: FCL's tolerances, and room for the smoothed paths
 FLOOR_EPS = 2e-3
-
-
-def free_floor(scenario: Scenario, radius: float):
-    """Where the centre of a circular base of ``radius`` may stand, consistent with
-    :class:`~planner.collision.world.CollisionWorld`: boxes grown by the clearance with
-    square corners (as the FCL boxes) and then by the radius, cylinders grown by radius
-    plus clearance, each by ``FLOOR_EPS`` more; the floor shrunk by the radius.
-    (:func:`planner.collision.floor_plan.free_space` rounds the clearance at box corners,
-    which is up to (sqrt 2 - 1) x clearance less than the collision checker's boxes.)"""
-    from shapely.geometry import Point, Polygon, box
-    from shapely.ops import unary_union
-
-    from planner.scenario.model import Box, Cylinder
-
-    c = float(scenario.planning.clearance)
-    (x0, y0), (x1, y1) = np.asarray(scenario.floor, dtype=float)
-    floor = box(x0 + radius, y0 + radius, x1 - radius, y1 - radius)
-    blocked = []
-    for o in scenario.obstacles:
-        if isinstance(o, Box):
-            g = Polygon(o.footprint())
-            if c > 0:
-                g = g.buffer(c, join_style="mitre", mitre_limit=10.0)
-            blocked.append(g.buffer(radius + FLOOR_EPS, quad_segs=16))
-        elif isinstance(o, Cylinder):
-            blocked.append(Point(o.center[:2]).buffer(o.radius + c + radius + FLOOR_EPS, quad_segs=16))
-        else:  # pragma: no cover - the scenario loader knows no other shape
-            raise TypeError(o)
-    return floor.difference(unary_union(blocked)) if blocked else floor
 
 
 class _Floor:
@@ -283,7 +255,7 @@ class _Floor:
         for r in self.radius:
             key = round(float(r), 9)
             if key not in cache:
-                g = free_floor(scenario, float(r))
+                g = free_space(scenario, float(r), margin=FLOOR_EPS)
                 shapely.prepare(g)
                 cache[key] = g
             self.free.append(cache[key])

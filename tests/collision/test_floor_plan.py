@@ -59,3 +59,34 @@ def test_box_corner_keeps_the_clearance_square():
     cfg = Configuration.of(sc.robot, [p[0], p[1], 3.0], np.vstack([[p[0], p[1], 0.0], far]))
     assert any(x.b == "obstacle:table-A" or x.a == "obstacle:table-A" for x in world.contacts(cfg))
     assert inflated(table, r, c).contains(Point(*p))
+
+
+def test_free_space_boundary_is_collision_free():
+    """Base centres on the free space's boundary, pushed 0.1 mm outward, are clear of every
+    obstacle in FCL: the polygonised arcs circumscribe the true ones (inscribed arcs
+    would put the middle of each chord ~0.15 mm inside the true inflated region)."""
+    from shapely.geometry import LineString
+
+    sc = load_scenario("mopick_test")
+    r, c = sc.robot.bases[0].radius, sc.planning.clearance
+    world = CollisionWorld(sc.robot, sc.obstacles, c, 0.0)
+    far = np.array([[-1.2, -1.2, 0], [-1.2, 5.2, 0], [7.2, 5.2, 0]])
+    checked = 0
+    for o in sc.obstacles:
+        zone = inflated(o, r, c)
+        ring = LineString(zone.exterior.coords)
+        ctr = np.asarray(zone.centroid.coords[0])
+        # vertices and chord midpoints alike
+        for t in np.linspace(0.0, 1.0, 400, endpoint=False):
+            q = np.asarray(ring.interpolate(t, normalized=True).coords[0])
+            d = q - ctr
+            q = q + 1e-4 * d / np.linalg.norm(d)
+            if zone.contains(Point(*q)):
+                continue  # a concave spot of the boundary: pushed inward
+            if not (0.3 < q[0] < 6.7 and 0.3 < q[1] < 4.2):
+                continue  # off the floor
+            cfg = Configuration.of(sc.robot, [q[0], q[1], 3.0], np.vstack([[q[0], q[1], 0.0], far]))
+            hits = [x for x in world.contacts(cfg) if "base:M1" in (x.a, x.b) and f"obstacle:{o.name}" in (x.a, x.b)]
+            assert not hits, (o.name, q, hits)
+            checked += 1
+    assert checked > 1000
