@@ -39,7 +39,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from planner.export.atomic import write_text_atomic  # noqa: E402
+from planner.atomic import write_text_atomic  # noqa: E402
 from planner.planning.path import Path as PlanPath, PathState, load_path  # noqa: E402
 from planner.scenario import load_scenario  # noqa: E402
 from planner.timing.limits import default_limits  # noqa: E402

@@ -25,7 +25,8 @@ between them, at least ``MIN_GRID``) with 99.9 % of the velocity and 97 % of the
 acceleration limits (``SAFETY_V``, ``SAFETY_A``: room for the variation between grid points);
 the result is checked on every grid interval and, where a limit is still exceeded, those
 intervals are bisected and the piece solved again (up to ``REFINE`` rounds), then, if
-needed, the limits reduced by the excess.
+needed, the limits reduced by the excess and, as a last resort, the piece slowed down
+uniformly in time, so that no limit is exceeded at the dense check times.
 """
 
 from __future__ import annotations
@@ -312,30 +313,40 @@ def interval_ratios(robot: Robot, tp: PathTimedPiece, limits: JointLimits, paylo
 def solve_refined(robot: Robot, piece: Piece, limits: JointLimits, payloads, dynamic: bool = False,
                   dynamic_margin: float = 0.0, tol: float = 1e-3) -> PathTimedPiece:
     """:func:`solve_piece` with the limits reduced by the safety factors ``SAFETY_V``,
-    ``SAFETY_A`` (room for what happens between grid points), then grid intervals where a limit is exceeded by more than
-    ``tol`` between grid points are bisected and the piece solved again (up to ``REFINE``
-    rounds within ``MAX_GRID`` points); what remains is removed by reducing the limits by
-    the excess (checked on :meth:`Trajectory.dense_times`)."""
+    ``SAFETY_A`` (room for what happens between grid points), then grid intervals where a
+    limit is exceeded by more than ``tol`` between grid points are bisected and the piece
+    solved again (up to ``REFINE`` rounds within ``MAX_GRID`` points); what remains on
+    :meth:`Trajectory.dense_times` is removed by reducing the limits by the excess (up to
+    ``REFINE`` rounds) and, if any is left, by slowing the piece down uniformly in time
+    (velocities scale with 1/k, accelerations with 1/k^2), so that no limit is exceeded at
+    the dense times."""
     grid = grid_for(piece)
-    tp = solve_piece(robot, piece, limits.scaled(SAFETY_V, SAFETY_A), dynamic, dynamic_margin, grid)
+    lim = limits.scaled(SAFETY_V, SAFETY_A)
+    tp = solve_piece(robot, piece, lim, dynamic, dynamic_margin, grid)
     for _ in range(REFINE):
         r = interval_ratios(robot, tp, limits, payloads)
         bad = np.where(r > 1.0 + tol)[0]
-        if len(bad) == 0:
-            return tp
-        if len(grid) + len(bad) > MAX_GRID:
+        if len(bad) == 0 or len(grid) + len(bad) > MAX_GRID:
             break
         grid = merge_close(np.unique(np.concatenate([grid, 0.5 * (grid[bad] + grid[bad + 1])])),
                            1e-7 * max(piece.length, 1e-9))
-        tp = solve_piece(robot, piece, limits.scaled(SAFETY_V, SAFETY_A), dynamic, dynamic_margin, grid)
-    lim = limits.scaled(SAFETY_V, SAFETY_A)
-    for _ in range(REFINE):
+        tp = solve_piece(robot, piece, lim, dynamic, dynamic_margin, grid)
+
+    def use(tp):
         one = Trajectory(robot, "toppra", [tp], payloads, limits)
         v, a, _ = limit_use(robot, limits, one.evaluate(one.dense_times()))
-        if v.ratio <= 1.0 + tol and a.ratio <= 1.0 + tol:
-            break
-        lim = lim.scaled(velocity=min(1.0, 0.9995 / v.ratio), accel=min(1.0, 0.9995 / a.ratio))
+        return v.ratio, a.ratio
+
+    rv, ra = use(tp)
+    for _ in range(REFINE):
+        if rv <= 1.0 and ra <= 1.0:
+            return tp
+        lim = lim.scaled(velocity=min(1.0, 0.9995 / rv), accel=min(1.0, 0.9995 / ra))
         tp = solve_piece(robot, piece, lim, dynamic, dynamic_margin, grid)
+        rv, ra = use(tp)
+    if rv > 1.0 or ra > 1.0:
+        k = max(rv, float(np.sqrt(ra))) * (1.0 + 5e-4)
+        tp = PathTimedPiece(piece, tp.grid, tp.sd / k)
     return tp
 
 
