@@ -81,6 +81,8 @@ def run(args) -> int:
         except InputError as exc:
             raise InputError("--seed-planner", "", exc.problem) from None
         kwargs["seed_planner"] = args.seed_planner
+    if args.planner in ("transcription", "hybrid"):
+        kwargs["progress"] = _ipopt_progress
     path = plan_scenario(sc, args.planner, args.time, args.seed, args.objective, **kwargs)
     out = FsPath(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -106,6 +108,12 @@ def run(args) -> int:
         return 0
     print(f"{sc.name}: {path.planner} seed {path.seed}: FAILED after {path.planning_time:.2f} s: {path.reason}; wrote {out}/path.json")
     return 1
+
+
+def _ipopt_progress(iteration: int, objective: float, seconds: float) -> None:
+    import sys
+
+    print(f"  IPOPT: iteration {iteration}, objective {objective:.6g}, {seconds:.0f} s", file=sys.stderr, flush=True)
 
 
 def _repairs(path) -> str:

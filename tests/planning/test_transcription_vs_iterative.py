@@ -116,3 +116,17 @@ def test_raise_margin_floors_raises_both_ends_of_each_dipping_edge_only():
     others = np.delete(lbx, np.arange(col, S * size, size))
     assert np.all(others == 0.0)  # nothing but the margin floors moves
     assert out["edges"] == [2, 5, 6] and np.isclose(out["max_deficit"], 0.2)
+
+
+def test_progress_reports_every_ipopt_iteration_when_asked():
+    sc = load_scenario("mopick_experiment")
+    calls = []
+    p = plan_transcription(sc, progress=lambda it, f, t: calls.append((it, f, t)), progress_every=0.0)
+    assert p.ok, p.reason
+    its = [c[0] for c in calls]
+    # IPOPT calls back at every iteration including its initial point (iteration 0)
+    assert its == list(range(1, len(its) + 1)) and len(its) == p.extra["iterations"] + 1
+    assert calls[-1][1] == pytest.approx(p.extra["objective"], rel=1e-9)
+    assert all(b[2] >= a[2] for a, b in zip(calls, calls[1:]))
+    quiet = plan_transcription(sc)  # the cached solver no longer reports
+    assert quiet.ok and len(calls) == len(its)

@@ -13,6 +13,7 @@ still returned, so a failure can be inspected).
 from __future__ import annotations
 
 import time
+from typing import Callable
 
 import numpy as np
 
@@ -113,7 +114,9 @@ def variable_bounds(built: pb.Built, scenario: Scenario, settings: Settings) -> 
 
 
 def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: float | None = None,
-                       initial: Path | None = None, margin_repairs: int = MARGIN_REPAIRS, **options) -> Path:
+                       initial: Path | None = None, margin_repairs: int = MARGIN_REPAIRS,
+                       progress: Callable[[int, float, float], None] | None = None, progress_every: float = 5.0,
+                       **options) -> Path:
     """Plan ``scenario`` by direct transcription (see the module docstring).
 
     ``seed`` is recorded only (the method is deterministic); ``time_limit`` [s] bounds
@@ -132,7 +135,9 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
     all solves (``max_iter`` and ``time_limit`` apply per solve and to the whole run
     respectively); ``ipopt_status`` and ``objective`` are those of the returned solution.
     No re-solve starts after the time limit, and a re-solve IPOPT does not accept leaves
-    the previous solution (and its violations) as the result."""
+    the previous solution (and its violations) as the result. ``progress``, if given, is
+    called as ``progress(iteration, objective, seconds)`` at most every ``progress_every``
+    seconds of a solve (0: every iteration)."""
     t_start = time.perf_counter()
     if not (isinstance(margin_repairs, int) and not isinstance(margin_repairs, bool) and margin_repairs >= 0):
         raise InputError("plan_transcription", "margin_repairs", f"must be an integer >= 0, got {margin_repairs!r}")
@@ -164,6 +169,7 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
     kept = None  # the last solve IPOPT accepted, kept when a repair's re-solve does not succeed
     while True:
         t_solve = time.perf_counter()
+        built.deadline.reset(progress, progress_every)
         sol = built.solver(x0=w0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=par)
         dt_solve = time.perf_counter() - t_solve
         solve_time += dt_solve

@@ -270,13 +270,24 @@ def _deadline_class():
 
     class _Deadline(ca.Callback):
         """IPOPT iteration callback: stop once ``time.perf_counter()`` passes ``deadline``
-        (a mutable attribute, so one cached solver serves any time limit)."""
+        (a mutable attribute, so one cached solver serves any time limit); with
+        ``progress`` set, call ``progress(iteration, objective, seconds)`` at most every
+        ``every`` seconds (``reset`` before each solve)."""
 
         def __init__(self, nx: int, ng: int, npar: int):
             ca.Callback.__init__(self)
             self.nx, self.ng, self.npar = nx, ng, npar
             self.deadline = np.inf
+            self.progress = None
+            self.every = 5.0
+            self.reset()
             self.construct("deadline", {})
+
+        def reset(self, progress=None, every: float = 5.0) -> None:
+            self.progress, self.every = progress, float(every)
+            self.iterations = 0
+            self.t0 = time.perf_counter()
+            self.next_report = self.t0 + self.every
 
         def get_n_in(self):
             return ca.nlpsol_n_out()
@@ -303,7 +314,12 @@ def _deadline_class():
             return ca.Sparsity(0, 0)
 
         def eval(self, arg):
-            return [1 if time.perf_counter() > self.deadline else 0]
+            now = time.perf_counter()
+            self.iterations += 1
+            if self.progress is not None and now >= self.next_report:
+                self.next_report = now + self.every
+                self.progress(self.iterations, float(arg[1]), now - self.t0)
+            return [1 if now > self.deadline else 0]
 
     return _Deadline
 
