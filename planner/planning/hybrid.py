@@ -9,9 +9,9 @@ transcription from there. The result is the transcription's path (planner ``hybr
 ``extra`` keeps the seed path's planner, status, time and length, so both can be compared.
 When the seed planner fails, the transcription starts from its default straight-line guess
 and ``extra["seed_path"]`` says why. When IPOPT itself fails from the seed path (e.g. it
-reports local infeasibility: a seed that needs the bases faster than their speed limits
-at the transcription's steps, ``extra["seed_path"]["speed_ratio"]`` > 1, can leave IPOPT
-at a point of least infeasibility), the transcription is solved once more from the
+stops at a point of local infeasibility: a seed far from the transcription's constraints,
+such as one that needs the bases faster than their speed limits at its steps,
+``extra["seed_path"]["speed_ratio"]`` > 1, can lead there), the transcription is solved once more from the
 straight-line guess (with the same IPOPT time limit); ``extra["seed_path"]["retry"]`` then
 holds the first attempt's reason, and ``extra["initial"]`` which guess the result comes
 from.

@@ -77,18 +77,39 @@ def test_margin_dip_between_steps_repaired_or_reported(experiment):
     assert _least_edge_margins(sc, fixed).min() >= mu_it - 1e-6
 
 
-def test_hybrid_retries_from_straight_lines_when_ipopt_fails_from_its_seed():
+def test_hybrid_retries_from_straight_lines_when_ipopt_fails_from_its_seed(monkeypatch):
+    import planner.planning.transcription.planner as tp
     from planner.planning.hybrid import plan_hybrid
 
-    sc = load_scenario("mopick_iterative")
-    # the iterative path resampled to the transcription's 58 steps needs base M3 at ~2.8x
-    # its speed limit; IPOPT stops at a point of local infeasibility from there
-    p = plan_hybrid(sc, seed=1, seed_planner="iterative")
+    real = tp.plan_transcription
+    calls = []
+
+    def first_from_seed_fails(scenario, initial=None, **kw):
+        # a real IPOPT failure from the seed path: one iteration only
+        calls.append(initial is not None)
+        return real(scenario, initial=initial, **({**kw, "max_iter": 1} if initial is not None else kw))
+
+    monkeypatch.setattr(tp, "plan_transcription", first_from_seed_fails)
+    p = plan_hybrid(load_scenario("mopick_experiment"), seed=1)
     seed = p.extra["seed_path"]
-    assert seed["status"] == "exact" and seed["speed_ratio"] > 1.0
-    assert "Infeasible" in seed["retry"], seed.get("retry")
-    assert p.ok, p.reason
+    assert calls == [True, False]
+    assert seed["status"] == "exact" and seed["speed_ratio"] > 0
+    assert "Maximum_Iterations_Exceeded" in seed["retry"], seed.get("retry")
+    assert p.ok and p.planner == "hybrid", p.reason
     assert p.extra["initial"] == "straight lines" and p.extra["edges_invalid"] == 0
+
+
+def test_hybrid_keeps_a_seed_ipopt_accepts(monkeypatch):
+    import planner.planning.transcription.planner as tp
+    from planner.planning.hybrid import plan_hybrid
+
+    real = tp.plan_transcription
+    calls = []
+    monkeypatch.setattr(tp, "plan_transcription", lambda sc, initial=None, **kw: calls.append(initial is not None)
+                        or real(sc, initial=initial, **kw))
+    p = plan_hybrid(load_scenario("mopick_experiment"), seed=1)
+    assert calls == [True] and p.ok and "retry" not in p.extra["seed_path"]
+    assert p.extra["initial"] == "path from RRTConnect"
 
 
 def test_raise_margin_floors_raises_both_ends_of_each_dipping_edge_only():
