@@ -4,6 +4,8 @@ Starting the same command again resumes: finished runs are kept and not repeated
 
 from __future__ import annotations
 
+import math
+
 import sys
 from pathlib import Path
 
@@ -44,6 +46,9 @@ def parse_times(text: str) -> list[float]:
         raise InputError("--time", "", f"expected seconds like 5 or 1,5, got {text!r}") from None
     if not vals:
         raise InputError("--time", "", f"expected seconds like 5 or 1,5, got {text!r}")
+    bad = [v for v in vals if not (math.isfinite(v) and v > 0)]
+    if bad:
+        raise InputError("--time", "", f"budgets must be finite numbers > 0 s, got {bad[0]}")
     return vals
 
 

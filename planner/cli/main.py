@@ -46,7 +46,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 VALUE_OPTIONS = {"--platform", "--bases", "--wrench", "--payload", "--config", "--out", "--rws-box", "--grid", "--twist",
-                 "--twist-box", "--duration", "--rate", "--time", "--seed", "--margin-min"}
+                 "--twist-box", "--duration", "--rate", "--time", "--seed", "--margin-min", "--rho-range", "--masses"}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -57,6 +57,9 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
+        for name in ("out", "export", "scenario", "path", "trajectory", "job", "config", "robot"):
+            if getattr(args, name, None) == "":
+                raise InputError(f"--{name}" if name in ("out", "export", "config") else name, "", "must not be empty")
         return int(args.func(args) or 0)
     except InputError as exc:
         print(f"mcdpr {args.command}: error: {exc}", file=sys.stderr)
@@ -69,3 +72,11 @@ def main(argv: list[str] | None = None) -> int:
 
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    except OSError as exc:  # an output (or input) path the system refuses: say which, in one line
+        where = exc.filename if exc.filename is not None else ""
+        print(f"mcdpr {args.command}: error: {where}{': ' if where else ''}{exc.strerror or exc}", file=sys.stderr)
+        return 2
+    except MemoryError:
+        print(f"mcdpr {args.command}: error: out of memory: the request is too large (fewer samples, a coarser "
+              "grid or a shorter duration)", file=sys.stderr)
+        return 2

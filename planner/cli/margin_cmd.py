@@ -49,7 +49,7 @@ def register(sub) -> None:
 
 
 def _box(text: str | None) -> np.ndarray | None:
-    return None if text is None else np.array(parse_numbers(text, "--rws-box", 6))
+    return None if text is None else np.array(parse_numbers(text, "--rws-box", 6, nonnegative=True))
 
 
 def run_margin(args) -> int:
@@ -63,8 +63,8 @@ def run_margin(args) -> int:
         from planner.kinematics import required_twist_set, twist_margin
 
         n = robot.n
-        rts = required_twist_set(parse_numbers(args.twist, "--twist", n),
-                                 None if args.twist_box is None else parse_numbers(args.twist_box, "--twist-box", n))
+        box = None if args.twist_box is None else parse_numbers(args.twist_box, "--twist-box", n, nonnegative=True)
+        rts = required_twist_set(parse_numbers(args.twist, "--twist", n), box)
         nu = twist_margin(robot, config, rts, moving_bases=True)
         nu_fixed = twist_margin(robot, config, rts, moving_bases=False)
     if args.json:

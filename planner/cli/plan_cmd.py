@@ -3,12 +3,17 @@ DIR/path.json, DIR/plan.png (floor plan) and DIR/margin.png (mu along the path).
 
 from __future__ import annotations
 
+import math
 from pathlib import Path as FsPath
 
 import numpy as np
 
 from planner.atomic import save_figure_atomic
 from planner.errors import InputError
+
+
+#: largest seed OMPL's random number generator takes here
+MAX_SEED = 2 ** 31 - 1
 
 
 def _save(fig, path):
@@ -62,10 +67,14 @@ def run(args) -> int:
     check_planner_name(args.planner)
     if args.export is not None and args.timing is None:
         raise InputError("--export", "", "needs --timing METHOD (cubic, toppra or ruckig)")
-    if args.time is not None and not args.time > 0:
-        raise InputError("--time", "", f"must be > 0 s, got {args.time}")
-    if args.seed is not None and args.seed < 0:
-        raise InputError("--seed", "", f"must be >= 0, got {args.seed}")
+    if args.time is not None and not (math.isfinite(args.time) and args.time > 0):
+        raise InputError("--time", "", f"must be a finite number > 0 s, got {args.time}")
+    if args.seed is not None and not 0 <= args.seed <= MAX_SEED:
+        raise InputError("--seed", "", f"must be an integer from 0 to {MAX_SEED}, got {args.seed}")
+    if args.timing is None:
+        for flag, given in (("--dynamic", args.dynamic), ("--rate", args.rate != 100.0), ("--duration", args.duration)):
+            if given:
+                raise InputError(flag, "", "needs --timing METHOD (cubic, toppra or ruckig)")
     options = parse_set(getattr(args, "set", None))
     sc = load_scenario(args.scenario)
     if getattr(args, "margin_min", None) is not None:
@@ -84,6 +93,11 @@ def run(args) -> int:
     if args.planner in ("transcription", "hybrid"):
         kwargs["progress"] = _ipopt_progress
     path = plan_scenario(sc, args.planner, args.time, args.seed, args.objective, **kwargs)
+    # what `mcdpr time` needs to find this scenario again (the file, and an overridden margin)
+    if FsPath(sc.source).is_file():
+        path.extra["scenario_file"] = str(FsPath(sc.source).resolve())
+    if getattr(args, "margin_min", None) is not None:
+        path.extra["margin_min"] = sc.planning.margin_min
     out = FsPath(args.out)
     out.mkdir(parents=True, exist_ok=True)
     path.to_json(out / "path.json")

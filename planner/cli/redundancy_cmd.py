@@ -85,7 +85,7 @@ def task_from_args(args):
         raise InputError("--masses", "", f"need two masses > 0 kg, got {args.masses!r}")
     box = None
     if args.rws_box is not None:
-        box = "scenario" if args.rws_box == "scenario" else parse_numbers(args.rws_box, "--rws-box", 6)
+        box = "scenario" if args.rws_box == "scenario" else parse_numbers(args.rws_box, "--rws-box", 6, nonnegative=True)
     scenario = load_scenario(args.scenario)
     task = task_from_scenario(scenario, masses=masses, rho_bounds=(lo, hi), t_max=t_max,
                               k1=args.points, k2=2 * args.points, rws_box=box)

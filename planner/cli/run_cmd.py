@@ -32,6 +32,12 @@ def run(args) -> int:
     if target.is_dir() and not files:
         raise InputError(str(target), "", "no *.toml job files in this directory")
     jobs = [load_job(f) for f in files]  # every file validated before anything runs
+    seen: dict[str, str] = {}
+    for f, job in zip(files, jobs):
+        if job.name in seen:
+            raise InputError(str(f), "name", f"{job.name!r} is also the name of {seen[job.name]}: each job writes "
+                             "into a directory of its name, so names must differ")
+        seen[job.name] = str(f)
     all_ok = True
     for job in jobs:
         out = None if args.out is None else (Path(args.out) / job.name if len(jobs) > 1 else Path(args.out))

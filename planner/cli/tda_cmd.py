@@ -58,7 +58,7 @@ def configuration_from_args(args) -> tuple:
             raise InputError(src, f, f"missing: give --{f} or --config FILE")
     config = Configuration.of(robot, data["platform"], data["bases"], source=src)
     payload = data.get("payload", 0.0)
-    if not isinstance(payload, (int, float)) or not math.isfinite(payload) or payload < 0:
+    if isinstance(payload, bool) or not isinstance(payload, (int, float)) or not math.isfinite(payload) or payload < 0:
         raise InputError(src, "payload", f"must be a number >= 0 kg, got {payload!r}")
     wrench = data.get("wrench")
     if wrench is not None:
@@ -66,6 +66,8 @@ def configuration_from_args(args) -> tuple:
             wrench = np.array(wrench, dtype=float).reshape(6)
         except (TypeError, ValueError):
             raise InputError(src, "wrench", "expected six numbers FX,FY,FZ,MX,MY,MZ") from None
+        if not np.all(np.isfinite(wrench)):
+            raise InputError(src, "wrench", f"must be finite numbers, got {wrench.tolist()}")
     return robot, config, float(payload), wrench
 
 

@@ -33,13 +33,27 @@ def register(sub) -> None:
 
 
 def resolve_scenario(path, explicit: str | None, source: str):
-    """The scenario of a path: ``explicit`` (file or shipped name), else the shipped
-    scenario whose name (or file stem) the path records."""
+    """The scenario of a path: ``explicit`` (file or shipped name), else the scenario file
+    ``mcdpr plan`` recorded in the path (``extra["scenario_file"]``, with the
+    ``extra["margin_min"]`` it planned with), else the shipped scenario whose name (or
+    file stem) the path records."""
     from planner.scenario import load_scenario
-    from planner.scenario.loader import SCENARIOS_DIR
+    from planner.scenario.loader import SCENARIOS_DIR, with_overrides
 
     if explicit is not None:
         return load_scenario(explicit)
+    recorded = path.extra.get("scenario_file")
+    if recorded is not None:
+        if not FsPath(recorded).is_file():
+            raise InputError(source, "extra.scenario_file", f"the path was planned on {recorded}, which is gone: "
+                             "give --scenario FILE")
+        sc = load_scenario(recorded)
+        if sc.name != path.scenario:
+            raise InputError(source, "scenario", f"the path was planned on scenario {path.scenario!r}, but "
+                             f"{recorded} now holds {sc.name!r}: give --scenario FILE")
+        if path.extra.get("margin_min") is not None:
+            sc = with_overrides(sc, source, planning={"margin_min": path.extra["margin_min"]})
+        return sc
     name = path.scenario
     for f in sorted(SCENARIOS_DIR.glob("*.toml")):
         if f.stem == name:
@@ -58,10 +72,6 @@ def run(args) -> int:
     from planner.planning.path import load_path
     from planner.timing import time_and_export
 
-    if args.duration is not None and not args.duration > 0:
-        raise InputError("--duration", "", f"must be > 0 s, got {args.duration}")
-    if not args.rate > 0:
-        raise InputError("--rate", "", f"must be > 0 Hz, got {args.rate}")
     if not FsPath(args.path).exists():
         raise InputError(args.path, "", "file not found")
     path = load_path(args.path)

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import json
 
+from planner.errors import InputError
+
 
 def register(sub) -> None:
     p = sub.add_parser("verify", help="check an exported trajectory (exit 1 on any violation)",
@@ -26,6 +28,8 @@ def run(args) -> int:
     from planner.scenario import load_scenario
     from planner.verify import VerifyOptions, verify_file
 
+    if not 1 <= args.substeps <= 100:
+        raise InputError("--substeps", "", f"must be an integer from 1 to 100, got {args.substeps}")
     sc = load_scenario(args.scenario)
     rep = verify_file(args.trajectory, sc, VerifyOptions(substeps=args.substeps))
     if args.json:

@@ -97,6 +97,8 @@ def load_trajectory(path, robot: Robot) -> ExportedTrajectory:
     src = str(path)
     if not path.exists():
         raise InputError(src, "", "file not found")
+    if path.is_dir():
+        raise InputError(src, "", "is a directory, not a trajectory file (.json or .csv)")
     suffix = path.suffix.lower()
     if suffix == ".json":
         try:
@@ -110,15 +112,20 @@ def load_trajectory(path, robot: Robot) -> ExportedTrajectory:
         if name is not None and name != robot.name:
             raise InputError(src, "metadata.robot", f"trajectory is for robot {name!r}, the scenario's robot is {robot.name!r}")
         data = doc.get("data")
-        if not isinstance(data, dict):
+        if data is None:
             raise InputError(src, "data", "missing")
+        if not isinstance(data, dict):
+            raise InputError(src, "data", f"must be an object of columns, got {type(data).__name__}")
         K = len(data.get("t", []))
         acc = doc.get("accelerations")
         acc_get = (lambda c: _column(acc, c, src, K, "accelerations")) if isinstance(acc, dict) else None
         return _assemble(robot, lambda c: _column(data, c, src, K), src, meta, acc_get)
     if suffix == ".csv":
-        with path.open(newline="", encoding="utf-8") as fh:
-            rows = list(csv.reader(fh))
+        try:
+            with path.open(newline="", encoding="utf-8") as fh:
+                rows = list(csv.reader(fh))
+        except UnicodeDecodeError as exc:
+            raise InputError(src, "", f"not UTF-8 text (byte {exc.start}): is it the right file?") from None
         if not rows:
             raise InputError(src, "", "empty file")
         header = rows[0]
@@ -126,6 +133,11 @@ def load_trajectory(path, robot: Robot) -> ExportedTrajectory:
         if missing:
             raise InputError(src, missing[0], f"missing column (robot {robot.name!r} needs {len(columns(robot))} columns)")
         body = [r for r in rows[1:] if r]
+        if not body:
+            raise InputError(src, "", "no data rows below the header")
+        for k, r in enumerate(body):
+            if len(r) != len(header):
+                raise InputError(src, f"row {k + 2}", f"{len(r)} values, the header has {len(header)} columns")
         try:
             M = np.array(body, dtype=float)
         except ValueError:

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError, field_validator
 
 from planner.errors import InputError
 from planner.model.loader import Finite, _first_error, load_robot, read_toml, shipped_file
@@ -44,7 +45,7 @@ class PlannerSpec(_Spec):
 
 class TimingSpec(_Spec):
     method: Literal["cubic", "toppra", "ruckig"] = "toppra"
-    rate: Positive = 100.0
+    rate: Annotated[Finite, Field(ge=1.0, le=10_000.0)] = 100.0  # as planner.timing.pipeline MIN_RATE, MAX_RATE
     duration: Positive | None = None
     dynamic: Annotated[bool, Strict()] = False
 
@@ -54,7 +55,8 @@ class ExportSpec(_Spec):
 
 
 class JobSpec(_Spec):
-    name: Annotated[str, Field(min_length=1)]
+    # a job's name names its output directory: letters, digits, '.', '_' and '-' only
+    name: Annotated[str, Field(min_length=1, max_length=100)]
     scenario: Annotated[str, Field(min_length=1)]
     robot: str | None = None
     stations: list[StationSpec] = []
@@ -62,6 +64,13 @@ class JobSpec(_Spec):
     planner: PlannerSpec = PlannerSpec()
     timing: TimingSpec = TimingSpec()
     export: ExportSpec = ExportSpec()
+
+    @field_validator("name")
+    @classmethod
+    def _plain_name(cls, v: str) -> str:
+        if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9._-]*", v):
+            raise ValueError(f"letters, digits, '.', '_' and '-' only (it names the output directory), got {v!r}")
+        return v
 
 
 def _resolve(ref: str, base_dir: Path | None) -> str:

@@ -6,6 +6,7 @@ Platform pose coordinates by model: ``point2`` [x, z]; ``planar3`` [x, z, theta_
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -45,9 +46,13 @@ class Configuration:
         return Configuration(frozen_array(pl), frozen_array(bs))
 
 
-def parse_numbers(text: str, what: str, count: int | None = None) -> list[float]:
-    """Parse ``"1.5,-2,0"`` (commas or spaces) into floats, with a one-line error."""
-    parts = [p for p in text.replace(",", " ").split() if p]
+def parse_numbers(text: str, what: str, count: int | None = None, nonnegative: bool = False) -> list[float]:
+    """Parse ``"1.5,-2,0"`` (commas or spaces) into finite floats (``nonnegative``: >= 0),
+    with a one-line error."""
+    items = [p.strip() for p in text.strip().split(",")] if "," in text else [text.strip()]
+    if "," in text and any(not p for p in items):
+        raise InputError(what, "", f"empty value in {text!r}")
+    parts = [p for item in items for p in item.split() if p]
     try:
         vals = [float(p) for p in parts]
     except ValueError:
@@ -55,6 +60,11 @@ def parse_numbers(text: str, what: str, count: int | None = None) -> list[float]
         raise InputError(what, "", f"{bad!r} is not a number") from None
     if count is not None and len(vals) != count:
         raise InputError(what, "", f"expected {count} numbers, got {len(vals)}")
+    bad = [v for v in vals if not math.isfinite(v)]
+    if bad:
+        raise InputError(what, "", f"values must be finite numbers, got {bad[0]}")
+    if nonnegative and any(v < 0 for v in vals):
+        raise InputError(what, "", f"values must be >= 0, got {min(vals):g}")
     return vals
 
 

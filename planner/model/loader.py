@@ -293,15 +293,26 @@ def _unique(names: list[str], fld: str, source: str, what: str) -> None:
         seen.add(n)
 
 
+def read_text(path: str | Path) -> str:
+    """The UTF-8 text of a file a user named; a missing, unreadable or non-text file
+    becomes :class:`InputError`."""
+    path = Path(path)
+    try:
+        return path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError(str(path), "", "file not found") from None
+    except IsADirectoryError:
+        raise InputError(str(path), "", "is a directory, not a file") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(str(path), "", f"not UTF-8 text (byte {exc.start}): is it the right file?") from None
+    except OSError as exc:
+        raise InputError(str(path), "", f"cannot read: {exc.strerror}") from None
+
+
 def read_toml(path: str | Path) -> dict:
     """Parse a TOML file; syntax errors become :class:`InputError` with the line."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError(str(path), "", "file not found") from None
-    except OSError as exc:
-        raise InputError(str(path), "", f"cannot read: {exc.strerror}") from None
+    text = read_text(path)
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -311,10 +322,9 @@ def read_toml(path: str | Path) -> dict:
 def read_json(path: str | Path):
     """Parse a JSON file; a missing file or bad syntax becomes :class:`InputError`."""
     path = Path(path)
+    text = read_text(path)
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(str(path), "", "file not found") from None
+        return json.loads(text)
     except json.JSONDecodeError as exc:
         raise InputError(str(path), "", f"invalid JSON: {exc}") from None
 

@@ -155,6 +155,14 @@ def path_states(scenario: Scenario, path: Path, source: str = "path") -> tuple[n
         raise
     P = np.array([np.asarray(s.platform, dtype=float) for s in path.states])
     B = np.array([np.asarray(s.bases, dtype=float) for s in path.states])
+    (x0, y0), (x1, y1) = np.asarray(scenario.floor, dtype=float)
+    tol = 1e-6 * max(1.0, x1 - x0, y1 - y0)
+    off = (B[:, :, 0] < x0 - tol) | (B[:, :, 0] > x1 + tol) | (B[:, :, 1] < y0 - tol) | (B[:, :, 1] > y1 + tol)
+    if np.any(off):
+        k, j = map(int, np.argwhere(off)[0])
+        raise InputError(source, f"states[{k}].bases[{j}]", f"base {robot.bases[j].name} at "
+                         f"({B[k, j, 0]:.6g}, {B[k, j, 1]:.6g}) is outside the floor bounds "
+                         f"[{x0:g}, {x1:g}] x [{y0:g}, {y1:g}] of scenario {scenario.name!r}")
     B[:, :, 2] = np.unwrap(B[:, :, 2], axis=0)
     seg = np.array([int(s.segment) for s in path.states])
     if np.any(seg < 0) or np.any(seg >= max(1, len(scenario.waypoints))) or np.any(np.diff(seg) < 0):

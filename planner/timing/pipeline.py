@@ -11,6 +11,7 @@ trajectory the project exports passes the verifier.
 
 from __future__ import annotations
 
+import math
 import os
 import platform as _platform
 import shutil
@@ -27,6 +28,13 @@ from planner.timing.report import TimingReport
 from planner.timing.trajectory import Trajectory
 
 METHODS = ("cubic", "toppra", "ruckig")
+#: export rates [Hz] accepted (controllers run at 1 Hz to 10 kHz; below 1 Hz the samples
+#: no longer describe the motion between rest-to-rest pieces)
+MIN_RATE, MAX_RATE = 1.0, 10_000.0
+#: most samples one export holds (about 1 GB of JSON)
+MAX_SAMPLES = 2_000_000
+#: longest total duration [s] a trajectory may be given
+MAX_DURATION = 1e6
 
 
 def check_method(method: str) -> str:
@@ -45,8 +53,8 @@ def time_path(scenario: Scenario, path: Path, method: str, duration: float | Non
     check_method(method)
     if dynamic and method != "toppra":
         raise InputError("--dynamic", "", f"the dynamic constraint is a toppra option, not {method}")
-    if duration is not None and not duration > 0:
-        raise InputError("--duration", "", f"must be > 0 s, got {duration}")
+    if duration is not None and not (math.isfinite(duration) and 0 < duration <= MAX_DURATION):
+        raise InputError("--duration", "", f"must be a number in (0, {MAX_DURATION:g}] s, got {duration}")
     limits = default_limits(scenario.robot) if limits is None else limits
     payloads = scenario.payloads()
     if method == "ruckig":
@@ -140,10 +148,14 @@ def time_and_export(scenario: Scenario, path: Path, method: str, out_dir, rate: 
     from planner.timing.samples import sample_trajectory
     from planner.verify import verify_file
 
-    if not rate > 0:
-        raise InputError("--rate", "", f"must be > 0 Hz, got {rate}")
+    if not (math.isfinite(rate) and MIN_RATE <= rate <= MAX_RATE):
+        raise InputError("--rate", "", f"must be a number from {MIN_RATE:g} to {MAX_RATE:g} Hz, got {rate}")
     limits = default_limits(scenario.robot) if limits is None else limits
     traj, rep, geo = time_path(scenario, path, method, duration, dynamic, limits)
+    n = traj.duration * rate + 1
+    if n > MAX_SAMPLES:
+        raise InputError("--rate", "", f"{traj.duration:.6g} s at {rate:g} Hz is {n:.3g} samples, more than "
+                         f"{MAX_SAMPLES:g}: lower the rate")
     t0 = time.perf_counter()
     samples = sample_trajectory(scenario, traj, rate)
     meta = metadata(scenario, path, method, rate, duration, dynamic, limits, rep, geo, traj)

@@ -39,6 +39,10 @@ class WorkspaceMap:
         return (self.margin_cdpr >= 0) & (self.margin < 0)
 
 
+#: most grid points one workspace map evaluates (4,000 x 4,000)
+MAX_GRID_POINTS = 16_000_000
+
+
 def parse_grid(robot: Robot, text: str) -> list[tuple[str, np.ndarray]]:
     """``"x=-1.5:1.5:100,z=0.2:1.2:50"`` -> [(name, values), (name, values)]."""
     coords = robot.platform.model.pose_coords
@@ -63,6 +67,10 @@ def parse_grid(robot: Robot, text: str) -> list[tuple[str, np.ndarray]]:
         axes.append((name, np.linspace(start, stop, count)))
     if len(axes) != 2 or axes[0][0] == axes[1][0]:
         raise InputError("--grid", "", "give exactly two different coordinates, e.g. x=-1:1:100,y=-1:1:100")
+    n = len(axes[0][1]) * len(axes[1][1])
+    if n > MAX_GRID_POINTS:
+        raise InputError("--grid", "", f"{len(axes[0][1])} x {len(axes[1][1])} = {n:,} points, more than "
+                         f"{MAX_GRID_POINTS:,}: use fewer")
     return axes
 
 

@@ -283,9 +283,13 @@ def test_margin_rws_box(capsys):
     assert d["margin"] == ref.margin and d["margin_cdpr"] == ref.margin_cdpr
     point = run_json(capsys, ["margin", *conf_args("mopick")])
     assert d["margin"] <= point["margin"] and d["margin_cdpr"] <= point["margin_cdpr"]
-    # planar: only fx and fz count (4 vertices), negative widths are their absolute values
-    d2 = run_json(capsys, ["margin", *conf_args("planar_2base_4cable"), "--rws-box", "-5,7,5,1,1,1"])
+    # planar: only fx and fz count (4 vertices); half-widths are >= 0, as in scenario files
+    d2 = run_json(capsys, ["margin", *conf_args("planar_2base_4cable"), "--rws-box", "5,7,5,1,1,1"])
     assert len(d2["rws_vertices"]) == 4
+    assert_input_error(*run(capsys, ["margin", *conf_args("mopick"), "--rws-box", "-5,7,5,1,1,1"]), "margin",
+                       "--rws-box", ">= 0")
+    assert_input_error(*run(capsys, ["margin", *conf_args("mopick"), "--rws-box", "nan,1,1,0,0,0"]), "margin",
+                       "--rws-box", "finite")
     assert_input_error(*run(capsys, ["margin", *conf_args("mopick"), "--rws-box", "1,2"]), "margin",
                        "--rws-box", "6 numbers")
 

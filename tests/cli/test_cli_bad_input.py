@@ -1,0 +1,153 @@
+"""Input a user may type that used to end in a traceback, an out-of-memory kill or a wrong
+answer: each now gets one line on stderr naming the option or file, the field and the
+problem, exit status 2, and nothing is written."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import pytest
+
+from planner.cli.main import main
+from planner.scenario.loader import SCENARIOS_DIR
+
+BASES = "1.5,1.5,0;-1.5,1.5,0;-1.5,-1.5,0;1.5,-1.5,0"
+CONF = ["--platform", "0.4,0.4,0.4", "--bases", BASES]
+
+
+def one_line(capsys, argv, command, *words):
+    rc = main(argv)
+    out, err = capsys.readouterr()
+    assert rc == 2, (rc, out, err)
+    lines = err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"mcdpr {command}: error: "), err
+    for w in words:
+        assert w in lines[0], (w, lines[0])
+
+
+@pytest.mark.parametrize("extra, words", [
+    (["--wrench", "0,0,nan,0,0,0"], ["--wrench", "finite"]),
+    (["--payload", "inf"], ["--payload", "finite"]),
+])
+def test_tda_non_finite_values(capsys, extra, words):
+    one_line(capsys, ["tda", "mopick", *CONF, *extra], "tda", *words)
+
+
+@pytest.mark.parametrize("extra, words", [
+    (["--rws-box", "nan,1,1,0,0,0"], ["--rws-box", "finite"]),
+    (["--rws-box", "-1,1,1,0,0,0"], ["--rws-box", ">= 0"]),
+    (["--twist", "0.1,0,0", "--twist-box", "inf,0,0"], ["--twist-box", "finite"]),
+    (["--twist", "nan,0,0"], ["--twist", "finite"]),
+])
+def test_margin_non_finite_or_negative_boxes(capsys, extra, words):
+    one_line(capsys, ["margin", "mopick", *CONF, *extra], "margin", *words)
+
+
+def test_empty_coordinate_and_non_utf8_file(capsys, tmp_path):
+    one_line(capsys, ["margin", "mopick", "--platform", "0.4,,0.4", "--bases", BASES], "margin", "--platform", "empty")
+    bad = tmp_path / "robot.toml"
+    bad.write_bytes(b"\xff\xfe\x00 not text")
+    one_line(capsys, ["tda", str(bad), *CONF], "tda", "robot.toml", "not UTF-8")
+    cfg = tmp_path / "cfg.json"
+    cfg.write_text(json.dumps({"platform": [0.4, 0.4, 0.4], "bases": [[1.5, 1.5, 0]] * 4, "payload": True}))
+    one_line(capsys, ["tda", "mopick", "--config", str(cfg)], "tda", "payload")
+
+
+def test_workspace_grid_too_large(capsys, tmp_path):
+    one_line(capsys, ["workspace", "mopick", "--bases", BASES, "--platform", "0,0,0.4", "--grid",
+                      "x=-1:1:100000000,y=-1:1:100000000", "--out", str(tmp_path / "ws.png")], "workspace", "--grid",
+             "points")
+    assert not any(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("extra, words", [
+    (["--time", "inf"], ["--time", "finite"]),
+    (["--seed", str(2 ** 64)], ["--seed", "2147483647"]),
+    (["--dynamic"], ["--dynamic", "needs --timing"]),
+    (["--rate", "50"], ["--rate", "needs --timing"]),
+    (["--timing", "toppra", "--rate", "1e7"], ["--rate", "10000"]),
+    (["--timing", "toppra", "--rate", "0.01"], ["--rate", "from 1"]),
+    (["--out", ""], ["--out", "must not be empty"]),
+])
+def test_plan_bad_values(capsys, tmp_path, extra, words):
+    argv = ["plan", "mopick_experiment", "--seed", "1", "--time", "2", "--no-figures", "--out", str(tmp_path / "p")]
+    one_line(capsys, argv + extra, "plan", *words)
+
+
+def test_output_path_the_system_refuses(capsys, tmp_path):
+    f = tmp_path / "a_file"
+    f.write_text("mine")
+    one_line(capsys, ["plan", "mopick_experiment", "--seed", "1", "--no-figures", "--out", str(f / "x")], "plan",
+             "a_file", "Not a directory")
+    assert f.read_text() == "mine"
+
+
+@pytest.fixture(scope="module")
+def planned(tmp_path_factory):
+    """A scenario file of the user's (a copy of a shipped one) and a path planned on it."""
+    d = tmp_path_factory.mktemp("planned")
+    sc = d / "my_scenario.toml"
+    text = (SCENARIOS_DIR / "mopick_experiment.toml").read_text()
+    sc.write_text(text.replace('robot = "../robots/', f'robot = "{SCENARIOS_DIR.parent / "robots"}/'))
+    assert main(["plan", str(sc), "--seed", "1", "--time", "5", "--margin-min", "1.0", "--no-figures",
+                 "--out", str(d / "plan")]) == 0
+    return d, sc, d / "plan" / "path.json"
+
+
+def test_time_uses_the_recorded_scenario_file_and_margin(capsys, planned):
+    d, sc, path = planned
+    doc = json.loads(path.read_text())
+    assert doc["extra"]["scenario_file"] == str(sc.resolve()) and doc["extra"]["margin_min"] == 1.0
+    capsys.readouterr()
+    assert main(["time", str(path), "--method", "ruckig", "--out", str(d / "t")]) == 0
+    meta = json.loads((d / "t" / "trajectory.json").read_text())["metadata"]
+    assert meta["scenario"]["source"] == str(sc.resolve())
+    moved = d / "moved.toml"
+    shutil.copy(sc, moved)
+    sc.rename(d / "elsewhere.toml")
+    try:
+        one_line(capsys, ["time", str(path), "--method", "ruckig", "--out", str(d / "t2")], "time",
+                 "scenario_file", "is gone", "--scenario")
+    finally:
+        (d / "elsewhere.toml").rename(sc)
+
+
+def test_time_refuses_a_base_off_the_floor(capsys, planned, tmp_path):
+    _, _, path = planned
+    doc = json.loads(path.read_text())
+    doc["states"][1]["bases"][0][0] = 1e6  # would densify a 1,000 km edge
+    bad = tmp_path / "far.json"
+    bad.write_text(json.dumps(doc))
+    one_line(capsys, ["time", str(bad), "--method", "toppra", "--out", str(tmp_path / "t")], "time",
+             "states[1].bases[0]", "outside the floor bounds")
+    assert not (tmp_path / "t").exists()
+
+
+def test_verify_bad_csv(capsys, tmp_path):
+    header = "t,segment,platform.x\n"
+    f = tmp_path / "only_header.csv"
+    f.write_text(header)
+    rc = main(["verify", str(f), "--scenario", "mopick_test"])
+    out, err = capsys.readouterr()
+    assert rc == 2 and len(err.splitlines()) == 1
+    d = tmp_path / "adir"
+    d.mkdir()
+    one_line(capsys, ["verify", str(d), "--scenario", "mopick_test"], "verify", "is a directory")
+    one_line(capsys, ["verify", str(f), "--scenario", "mopick_test", "--substeps", "1000000"], "verify", "--substeps")
+
+
+def test_jobs_with_the_same_name_or_a_path_as_name(capsys, tmp_path):
+    src = (SCENARIOS_DIR.parent / "jobs" / "warehouse_shift.toml").read_text()
+    jobs = tmp_path / "jobs"
+    jobs.mkdir()
+    scen = SCENARIOS_DIR / "warehouse.toml"
+    for k in ("a", "b"):
+        (jobs / f"{k}.toml").write_text(src.replace('scenario = "../scenarios/warehouse.toml"', f'scenario = "{scen}"')
+                                        .replace('name = "warehouse-shift"', 'name = "same"', 1))
+    one_line(capsys, ["run", str(jobs), "--out", str(tmp_path / "o")], "run", "b.toml", "'same'", "names must differ")
+    (jobs / "b.toml").unlink()
+    text = (jobs / "a.toml").read_text().replace('name = "same"', 'name = "../../escape"', 1)
+    (jobs / "a.toml").write_text(text)
+    one_line(capsys, ["run", str(jobs / "a.toml"), "--out", str(tmp_path / "o")], "run", "name", "output directory")
+    assert not (tmp_path / "o").exists()
