@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from planner.atomic import write_text_atomic
 from planner.cli.tda_cmd import add_configuration_arguments, configuration_from_args
 from planner.errors import InputError
 from planner.model.config import Configuration, parse_bases, parse_numbers
@@ -50,6 +51,22 @@ def register(sub) -> None:
 
 def _box(text: str | None) -> np.ndarray | None:
     return None if text is None else np.array(parse_numbers(text, "--rws-box", 6, nonnegative=True))
+
+
+#: marks the JSON written next to a workspace figure (so a re-run may replace it, and
+#: nothing else)
+WORKSPACE_KIND = "mcdpr workspace map"
+
+
+def _is_workspace_json(path: Path) -> bool:
+    """Whether ``path`` is a workspace map this command wrote (new files carry ``kind``;
+    older ones the same keys)."""
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError):
+        return False
+    return isinstance(doc, dict) and (doc.get("kind") == WORKSPACE_KIND or
+                                      {"robot", "axes", "values", "margin", "margin_cdpr"} <= set(doc))
 
 
 def run_margin(args) -> int:
@@ -103,17 +120,18 @@ def run_workspace(args) -> int:
     if not str(args.out).lower().endswith(".png"):
         raise InputError("--out", "", f"expected a .png file name, got {args.out!r}")
     Configuration.of(robot, template, bases, source="command line")
+    side = str(args.out)[:-4] + ".json"
+    if Path(side).exists() and not _is_workspace_json(Path(side)):
+        raise InputError("--out", "", f"{side} (written next to the figure) exists and is not a workspace map: "
+                         "choose another --out")
     t0 = time.perf_counter()
     ws = workspace_map(robot, bases, template, grid, payload, _box(args.rws_box))
     dt = time.perf_counter() - t0
     plot_workspace(ws, args.out)
-    side = str(args.out)[:-4] + ".json"
-    tmp = Path(side + ".tmp")
-    tmp.write_text(json.dumps({
-        "robot": robot.name, "bases": ws.bases.tolist(), "template": ws.template.tolist(),
+    write_text_atomic(side, json.dumps({
+        "kind": WORKSPACE_KIND, "robot": robot.name, "bases": ws.bases.tolist(), "template": ws.template.tolist(),
         "axes": list(ws.axes), "values": [v.tolist() for v in ws.values],
         "margin": ws.margin.tolist(), "margin_cdpr": ws.margin_cdpr.tolist()}))
-    tmp.replace(side)
     print(f"{robot.name}: {ws.margin.size} poses in {dt:.2f} s; MCDPR feasible {int(ws.feasible.sum())}, "
           f"lost to tipping/sliding {int(ws.lost_to_bases.sum())}; wrote {args.out} and {side}")
     return 0

@@ -336,10 +336,11 @@ def load_robot(path: str | Path) -> Robot:
 
 
 def shipped_file(path: str | Path, directory: Path, kind: str) -> Path:
-    """``path`` if it exists, else ``directory/<name>.toml`` for a bare name (no suffix)
-    that is shipped there; otherwise an InputError listing the shipped ``kind``."""
+    """``path`` if it is a file, else ``directory/<name>.toml`` for a bare name (no suffix)
+    that is shipped there (also when a local directory has that name); otherwise an
+    InputError listing the shipped ``kind``."""
     p = Path(path)
-    if not p.exists() and not p.suffix and (directory / f"{p.name}.toml").exists():
+    if not p.is_file() and not p.suffix and (directory / f"{p.name}.toml").exists():
         p = directory / f"{p.name}.toml"
     if not p.exists():
         shipped = ", ".join(sorted(f.stem for f in directory.glob("*.toml")))

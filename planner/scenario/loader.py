@@ -78,7 +78,8 @@ class WaypointSpec(_Spec):
 
 
 class PlanningSpec(_Spec):
-    margin_min: Finite = 0.0
+    # >= 0: a negative floor would accept states where no tensions hold the platform
+    margin_min: NonNegative = 0.0
     rws_box: tuple[NonNegative, NonNegative, NonNegative, NonNegative, NonNegative, NonNegative] = (0.0,) * 6
     d_min: NonNegative = 0.0
     clearance: NonNegative = 0.0

@@ -151,3 +151,15 @@ def test_jobs_with_the_same_name_or_a_path_as_name(capsys, tmp_path):
     (jobs / "a.toml").write_text(text)
     one_line(capsys, ["run", str(jobs / "a.toml"), "--out", str(tmp_path / "o")], "run", "name", "output directory")
     assert not (tmp_path / "o").exists()
+
+
+def test_workspace_keeps_a_user_json_next_to_the_figure(capsys, tmp_path):
+    mine = tmp_path / "map.json"
+    mine.write_text('{"my": "notes"}')
+    argv = ["workspace", "mopick", "--bases", BASES, "--platform", "0,0,0.4", "--grid", "x=-1:1:5,y=-1:1:5",
+            "--out", str(tmp_path / "map.png")]
+    one_line(capsys, argv, "workspace", "map.json", "not a workspace map")
+    assert mine.read_text() == '{"my": "notes"}' and not (tmp_path / "map.png").exists()
+    mine.unlink()
+    assert main(argv) == 0 and main(argv) == 0  # its own map it replaces
+    assert json.loads(mine.read_text())["kind"] == "mcdpr workspace map"

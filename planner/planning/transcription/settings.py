@@ -159,8 +159,8 @@ def resolve(scenario: Scenario, **options) -> Settings:
         raise InputError(src, "transcription.platform_z", f"the range {list(z)} must contain the start and "
                          f"way-point heights {zs}")
     margin_min = float(options.get("margin_min", scenario.planning.margin_min))
-    if not math.isfinite(margin_min):
-        raise InputError("plan_transcription", "margin_min", f"must be a finite number, got {margin_min!r}")
+    if not (math.isfinite(margin_min) and margin_min >= 0):
+        raise InputError("plan_transcription", "margin_min", f"must be a finite number >= 0, got {margin_min!r}")
     tol, max_iter = options.get("tol", 1e-6), options.get("max_iter", 1000)
     if not (isinstance(tol, (int, float)) and math.isfinite(tol) and 0 < tol <= 1):
         raise InputError("plan_transcription", "tol", f"must be a number in (0, 1], got {tol!r}")
