@@ -14,6 +14,8 @@ time limit (see :func:`planner.planning.multi_segment.plan_scenario`).
 
 from __future__ import annotations
 
+import math
+
 import hashlib
 import re
 from dataclasses import asdict, dataclass, field
@@ -122,12 +124,13 @@ class BenchRequest:
             raise InputError("--planners", "", f"a planner is named twice: {','.join(self.planners)}")
         if not isinstance(self.runs, int) or self.runs < 1:
             raise InputError("--runs", "", f"must be an integer >= 1, got {self.runs!r}")
-        if not self.times or any(not (t > 0) for t in self.times):
-            raise InputError("--time", "", f"every time budget must be > 0 s, got {self.times}")
+        if not self.times or any(not (math.isfinite(t) and t > 0) for t in self.times):
+            raise InputError("--time", "", f"every time budget must be a finite number > 0 s, got {self.times}")
         if len(set(self.times)) != len(self.times):
             raise InputError("--time", "", f"a time budget is named twice: {self.times}")
-        if not isinstance(self.seed, int) or self.seed < 1:
-            raise InputError("--seed", "", f"must be an integer >= 1, got {self.seed!r}")
+        if not isinstance(self.seed, int) or not 1 <= self.seed or self.seed + self.runs - 1 > 2 ** 31 - 1:
+            raise InputError("--seed", "", f"must be an integer >= 1 with seed + runs - 1 <= 2147483647, "
+                             f"got {self.seed!r}")
         if self.objective not in OBJECTIVES:
             raise InputError("--objective", "", f"unknown objective {self.objective!r}; choose from {', '.join(OBJECTIVES)}")
         keys = [resolve_scenario_file(s).stem for s in self.scenarios]
