@@ -44,15 +44,33 @@ def polytope_centroid(A: np.ndarray, b: np.ndarray, interior: np.ndarray):
         hull = ConvexHull(V)
     except QhullError:
         hull = ConvexHull(V, qhull_options="QJ")
+    verts, cent, vol = _cone_centroid(V, hull)
+    if vol > 0 and abs(vol / math.factorial(V.shape[1]) - hull.volume) > VOLUME_RTOL * hull.volume:
+        # Qhull's triangulation ('Qt') of merged non-simplicial facets can overlap: the
+        # cones' volumes then do not add up to the hull's (seen on a random r = 5 polytope:
+        # 1.2 % too much, the centroid 0.5 N off). A joggled hull has simplicial facets only,
+        # a proper triangulation of the same boundary (on the original points).
+        verts, cent, vol = _cone_centroid(V, ConvexHull(V, qhull_options="QJ"))
+    return verts, cent
+
+
+#: relative mismatch between the cones' volume and Qhull's hull volume that rejects a
+#: triangulation
+VOLUME_RTOL = 1e-7
+
+
+def _cone_centroid(V: np.ndarray, hull) -> tuple[np.ndarray, np.ndarray, float]:
+    """Hull vertices, volume centroid and total cone volume (times r!) of the hull of V from
+    the cones over its triangulated facets, apex the mean of the hull's vertices."""
     c0 = V[hull.vertices].mean(axis=0)
     simp = V[hull.simplices]  # (f, r, r): facets triangulated
     D = simp - c0
     vol = np.abs(np.linalg.det(D))
-    cent = (c0 + simp.sum(axis=1)) / (A.shape[1] + 1)
-    total = vol.sum()
+    cent = (c0 + simp.sum(axis=1)) / (V.shape[1] + 1)
+    total = float(vol.sum())
     if total <= 0:
-        return V[hull.vertices], c0
-    return V[hull.vertices], (vol[:, None] * cent).sum(axis=0) / total
+        return V[hull.vertices], c0, 0.0
+    return V[hull.vertices], (vol[:, None] * cent).sum(axis=0) / total, total
 
 
 def _unique_rows(V: np.ndarray, tol: float = 1e-9) -> np.ndarray:
