@@ -128,8 +128,8 @@ class BenchRequest:
             raise InputError("--time", "", f"every time budget must be a finite number > 0 s, got {self.times}")
         if len(set(self.times)) != len(self.times):
             raise InputError("--time", "", f"a time budget is named twice: {self.times}")
-        if not isinstance(self.seed, int) or not 1 <= self.seed or self.seed + self.runs - 1 > 2 ** 31 - 1:
-            raise InputError("--seed", "", f"must be an integer >= 1 with seed + runs - 1 <= 2147483647, "
+        if not isinstance(self.seed, int) or not 1 <= self.seed or self.seed + self.runs - 1 > 2 ** 63 - 1:
+            raise InputError("--seed", "", f"must be an integer >= 1 with seed + runs - 1 <= 2**63 - 1, "
                              f"got {self.seed!r}")
         if self.objective not in OBJECTIVES:
             raise InputError("--objective", "", f"unknown objective {self.objective!r}; choose from {', '.join(OBJECTIVES)}")

@@ -72,11 +72,13 @@ def main(argv: list[str] | None = None) -> int:
 
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
-    except OSError as exc:  # an output (or input) path the system refuses: say which, in one line
-        where = exc.filename if exc.filename is not None else ""
-        print(f"mcdpr {args.command}: error: {where}{': ' if where else ''}{exc.strerror or exc}", file=sys.stderr)
+    except OSError as exc:
+        if exc.filename is None:  # not a path the user gave (a library, a socket): a real error, shown whole
+            raise
+        # an output (or input) path the system refuses: say which, in one line
+        print(f"mcdpr {args.command}: error: {exc.filename}: {exc.strerror or exc}", file=sys.stderr)
         return 2
     except MemoryError:
-        print(f"mcdpr {args.command}: error: out of memory: the request is too large (fewer samples, a coarser "
-              "grid or a shorter duration)", file=sys.stderr)
+        print(f"mcdpr {args.command}: error: out of memory (a request this large, e.g. many samples or grid "
+              "points, does not fit this machine)", file=sys.stderr)
         return 2

@@ -12,8 +12,8 @@ from planner.atomic import save_figure_atomic
 from planner.errors import InputError
 
 
-#: largest seed OMPL's random number generator takes here
-MAX_SEED = 2 ** 31 - 1
+#: largest seed passed to OMPL's random number generator (a 64-bit signed integer)
+MAX_SEED = 2 ** 63 - 1
 
 
 def _save(fig, path):
@@ -53,7 +53,7 @@ def register(sub) -> None:
                    help="also time-parametrize, verify and export the path with this method")
     p.add_argument("--export", default=None, metavar="DIR",
                    help="where --timing writes trajectory.csv/.json/.yaml (default: the --out directory)")
-    p.add_argument("--rate", type=float, default=100.0, metavar="HZ", help="export rate with --timing (default 100)")
+    p.add_argument("--rate", type=float, default=None, metavar="HZ", help="export rate with --timing (default 100)")
     p.add_argument("--duration", type=float, default=None, metavar="S", help="total time with --timing cubic")
     p.add_argument("--dynamic", action="store_true", help="with --timing toppra: keep the wrench inside the AWS")
     p.set_defaults(func=run)
@@ -72,9 +72,16 @@ def run(args) -> int:
     if args.seed is not None and not 0 <= args.seed <= MAX_SEED:
         raise InputError("--seed", "", f"must be an integer from 0 to {MAX_SEED}, got {args.seed}")
     if args.timing is None:
-        for flag, given in (("--dynamic", args.dynamic), ("--rate", args.rate != 100.0), ("--duration", args.duration)):
+        for flag, given in (("--dynamic", args.dynamic), ("--rate", args.rate is not None),
+                            ("--duration", args.duration is not None)):
             if given:
                 raise InputError(flag, "", "needs --timing METHOD (cubic, toppra or ruckig)")
+    else:  # the timing stage's limits, checked before planning
+        from planner.timing.pipeline import check_duration, check_rate
+
+        check_rate(100.0 if args.rate is None else args.rate)
+        if args.duration is not None:
+            check_duration(args.duration)
     options = parse_set(getattr(args, "set", None))
     sc = load_scenario(args.scenario)
     if getattr(args, "margin_min", None) is not None:
@@ -107,7 +114,8 @@ def run(args) -> int:
     if path.ok and args.timing is not None:
         from planner.timing import time_and_export
 
-        rep = time_and_export(sc, path, args.timing, FsPath(args.export or args.out), rate=args.rate,
+        rep = time_and_export(sc, path, args.timing, FsPath(args.export or args.out),
+                              rate=100.0 if args.rate is None else args.rate,
                               duration=args.duration, dynamic=args.dynamic)
         print(rep.message)
         if not rep.ok:

@@ -26,21 +26,24 @@ def run(args) -> int:
     from planner.jobs.runner import job_files, run_job
 
     target = Path(args.job)
-    if not target.exists() and (JOBS_DIR / f"{target.name}.toml").exists():
+    local = target.is_file() or (target.is_dir() and bool(job_files(target)))
+    if not local and not target.suffix and (JOBS_DIR / f"{target.name}.toml").exists():
         target = JOBS_DIR / f"{target.name}.toml"
     files = job_files(target) if target.exists() else [target]
     if target.is_dir() and not files:
         raise InputError(str(target), "", "no *.toml job files in this directory")
     jobs = [load_job(f) for f in files]  # every file validated before anything runs
-    seen: dict[str, str] = {}
-    for f, job in zip(files, jobs):
-        if job.name in seen:
-            raise InputError(str(f), "name", f"{job.name!r} is also the name of {seen[job.name]}: each job writes "
-                             "into a directory of its name, so names must differ")
-        seen[job.name] = str(f)
+    outs = [None if args.out is None else (Path(args.out) / job.name if len(jobs) > 1 else Path(args.out))
+            for job in jobs]
+    seen: dict[Path, str] = {}
+    for f, job, out in zip(files, jobs, outs):
+        d = (out or job.out or Path("results") / "jobs" / job.name).resolve()  # as run_job resolves it
+        if d in seen:
+            raise InputError(str(f), "name", f"job {job.name!r} would write into {d}, as {seen[d]} does: give the "
+                             "jobs different names or export.dir")
+        seen[d] = str(f)
     all_ok = True
-    for job in jobs:
-        out = None if args.out is None else (Path(args.out) / job.name if len(jobs) > 1 else Path(args.out))
+    for job, out in zip(jobs, outs):
         rep = run_job(job, out)
         done = sum(t.status == "done" for t in rep.tasks)
         print(f"{job.name}: {done}/{len(rep.tasks)} tasks done in {rep.wall_time:.1f} s; report {rep.out}/report.md")

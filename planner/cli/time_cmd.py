@@ -25,7 +25,8 @@ def register(sub) -> None:
                    help="toppra: keep the wrench required by weight and acceleration inside the available wrench set")
     p.add_argument("--rate", type=float, default=100.0, metavar="HZ", help="export rate (default 100 Hz)")
     p.add_argument("--scenario", default=None, metavar="FILE",
-                   help="scenario file or name (default: the shipped scenario the path names)")
+                   help="scenario file or name (default: the scenario file mcdpr plan recorded in the path, "
+                   "else the shipped scenario the path names)")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory")
     p.add_argument("--figures", action="store_true", help="also write DIR/trajectory.png")
     p.add_argument("--force", action="store_true", help="write the files even when the verification fails")
@@ -41,12 +42,18 @@ def resolve_scenario(path, explicit: str | None, source: str):
     from planner.scenario.loader import SCENARIOS_DIR, with_overrides
 
     if explicit is not None:
-        return load_scenario(explicit)
+        sc = load_scenario(explicit)
+        if path.extra.get("margin_min") is not None:
+            sc = with_overrides(sc, source, planning={"margin_min": path.extra["margin_min"]})
+        return sc
     recorded = path.extra.get("scenario_file")
     if recorded is not None:
         if not FsPath(recorded).is_file():
-            raise InputError(source, "extra.scenario_file", f"the path was planned on {recorded}, which is gone: "
-                             "give --scenario FILE")
+            shipped = SCENARIOS_DIR / FsPath(recorded).name  # planned on a shipped file elsewhere (a copied path)
+            if FsPath(recorded).parent.name != "scenarios" or not shipped.is_file():
+                raise InputError(source, "extra.scenario_file", f"the path was planned on {recorded}, which is not "
+                                 "here: give --scenario FILE")
+            recorded = str(shipped)
         sc = load_scenario(recorded)
         if sc.name != path.scenario:
             raise InputError(source, "scenario", f"the path was planned on scenario {path.scenario!r}, but "

@@ -135,12 +135,13 @@ def load_trajectory(path, robot: Robot) -> ExportedTrajectory:
         missing = [c for c in columns(robot) if c not in header]
         if missing:
             raise InputError(src, missing[0], f"missing column (robot {robot.name!r} needs {len(columns(robot))} columns)")
-        body = [r for r in rows[1:] if r]
+        numbered = [(k, r) for k, r in enumerate(rows[1:], start=2) if r]  # file line numbers
+        body = [r for _, r in numbered]
         if not body:
             raise InputError(src, "", "no data rows below the header")
-        for k, r in enumerate(body):
+        for k, r in numbered:
             if len(r) != len(header):
-                raise InputError(src, f"row {k + 2}", f"{len(r)} values, the header has {len(header)} columns")
+                raise InputError(src, f"line {k}", f"{len(r)} values, the header has {len(header)} columns")
         try:
             M = np.array(body, dtype=float)
         except ValueError:

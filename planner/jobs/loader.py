@@ -46,7 +46,7 @@ class PlannerSpec(_Spec):
 class TimingSpec(_Spec):
     method: Literal["cubic", "toppra", "ruckig"] = "toppra"
     rate: Annotated[Finite, Field(ge=1.0, le=10_000.0)] = 100.0  # as planner.timing.pipeline MIN_RATE, MAX_RATE
-    duration: Positive | None = None
+    duration: Annotated[Finite, Field(gt=0, le=1e6)] | None = None  # as planner.timing.pipeline MAX_DURATION
     dynamic: Annotated[bool, Strict()] = False
 
 

@@ -49,8 +49,11 @@ class Configuration:
 def parse_numbers(text: str, what: str, count: int | None = None, nonnegative: bool = False) -> list[float]:
     """Parse ``"1.5,-2,0"`` (commas or spaces) into finite floats (``nonnegative``: >= 0),
     with a one-line error."""
-    items = [p.strip() for p in text.strip().split(",")] if "," in text else [text.strip()]
-    if "," in text and any(not p for p in items):
+    stripped = text.strip()
+    if stripped.endswith(","):  # a trailing comma is harmless
+        stripped = stripped[:-1]
+    items = [p.strip() for p in stripped.split(",")] if "," in stripped else [stripped]
+    if "," in stripped and any(not p for p in items):
         raise InputError(what, "", f"empty value in {text!r}")
     parts = [p for item in items for p in item.split() if p]
     try:

@@ -158,6 +158,14 @@ def path_states(scenario: Scenario, path: Path, source: str = "path") -> tuple[n
     (x0, y0), (x1, y1) = np.asarray(scenario.floor, dtype=float)
     tol = 1e-6 * max(1.0, x1 - x0, y1 - y0)
     off = (B[:, :, 0] < x0 - tol) | (B[:, :, 0] > x1 + tol) | (B[:, :, 1] < y0 - tol) | (B[:, :, 1] > y1 + tol)
+    coords = robot.platform.model.pose_coords
+    for c, (lo, hi) in (("x", (x0, x1)), ("y", (y0, y1))):
+        if c in coords:
+            v = P[:, coords.index(c)]
+            bad = np.where((v < lo - tol) | (v > hi + tol))[0]
+            if len(bad):
+                raise InputError(source, f"states[{int(bad[0])}].platform", f"platform {c} = {v[bad[0]]:.6g} is "
+                                 f"outside the floor bounds [{lo:g}, {hi:g}] of scenario {scenario.name!r}")
     if np.any(off):
         k, j = map(int, np.argwhere(off)[0])
         raise InputError(source, f"states[{k}].bases[{j}]", f"base {robot.bases[j].name} at "

@@ -37,6 +37,20 @@ MAX_SAMPLES = 2_000_000
 MAX_DURATION = 1e6
 
 
+def check_rate(rate: float) -> float:
+    """``rate`` [Hz] if it is an export rate this module takes, else :class:`InputError`."""
+    if not (isinstance(rate, (int, float)) and math.isfinite(rate) and MIN_RATE <= rate <= MAX_RATE):
+        raise InputError("--rate", "", f"must be a number from {MIN_RATE:g} to {MAX_RATE:g} Hz, got {rate}")
+    return float(rate)
+
+
+def check_duration(duration: float) -> float:
+    """``duration`` [s] if it is a total duration this module takes, else :class:`InputError`."""
+    if not (isinstance(duration, (int, float)) and math.isfinite(duration) and 0 < duration <= MAX_DURATION):
+        raise InputError("--duration", "", f"must be a number in (0, {MAX_DURATION:g}] s, got {duration}")
+    return float(duration)
+
+
 def check_method(method: str) -> str:
     if method not in METHODS:
         raise InputError("--method", "", f"unknown parametrization {method!r} (one of {', '.join(METHODS)})")
@@ -53,8 +67,8 @@ def time_path(scenario: Scenario, path: Path, method: str, duration: float | Non
     check_method(method)
     if dynamic and method != "toppra":
         raise InputError("--dynamic", "", f"the dynamic constraint is a toppra option, not {method}")
-    if duration is not None and not (math.isfinite(duration) and 0 < duration <= MAX_DURATION):
-        raise InputError("--duration", "", f"must be a number in (0, {MAX_DURATION:g}] s, got {duration}")
+    if duration is not None:
+        check_duration(duration)
     limits = default_limits(scenario.robot) if limits is None else limits
     payloads = scenario.payloads()
     if method == "ruckig":
@@ -148,8 +162,7 @@ def time_and_export(scenario: Scenario, path: Path, method: str, out_dir, rate: 
     from planner.timing.samples import sample_trajectory
     from planner.verify import verify_file
 
-    if not (math.isfinite(rate) and MIN_RATE <= rate <= MAX_RATE):
-        raise InputError("--rate", "", f"must be a number from {MIN_RATE:g} to {MAX_RATE:g} Hz, got {rate}")
+    check_rate(rate)
     limits = default_limits(scenario.robot) if limits is None else limits
     traj, rep, geo = time_path(scenario, path, method, duration, dynamic, limits)
     n = traj.duration * rate + 1

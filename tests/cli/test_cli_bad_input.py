@@ -63,7 +63,7 @@ def test_workspace_grid_too_large(capsys, tmp_path):
 
 @pytest.mark.parametrize("extra, words", [
     (["--time", "inf"], ["--time", "finite"]),
-    (["--seed", str(2 ** 64)], ["--seed", "2147483647"]),
+    (["--seed", str(2 ** 64)], ["--seed", "9223372036854775807"]),
     (["--dynamic"], ["--dynamic", "needs --timing"]),
     (["--rate", "50"], ["--rate", "needs --timing"]),
     (["--timing", "toppra", "--rate", "1e7"], ["--rate", "10000"]),
@@ -108,7 +108,7 @@ def test_time_uses_the_recorded_scenario_file_and_margin(capsys, planned):
     sc.rename(d / "elsewhere.toml")
     try:
         one_line(capsys, ["time", str(path), "--method", "ruckig", "--out", str(d / "t2")], "time",
-                 "scenario_file", "is gone", "--scenario")
+                 "scenario_file", "is not here", "--scenario")
     finally:
         (d / "elsewhere.toml").rename(sc)
 
@@ -145,7 +145,7 @@ def test_jobs_with_the_same_name_or_a_path_as_name(capsys, tmp_path):
     for k in ("a", "b"):
         (jobs / f"{k}.toml").write_text(src.replace('scenario = "../scenarios/warehouse.toml"', f'scenario = "{scen}"')
                                         .replace('name = "warehouse-shift"', 'name = "same"', 1))
-    one_line(capsys, ["run", str(jobs), "--out", str(tmp_path / "o")], "run", "b.toml", "'same'", "names must differ")
+    one_line(capsys, ["run", str(jobs), "--out", str(tmp_path / "o")], "run", "b.toml", "'same'", "would write into")
     (jobs / "b.toml").unlink()
     text = (jobs / "a.toml").read_text().replace('name = "same"', 'name = "../../escape"', 1)
     (jobs / "a.toml").write_text(text)
@@ -163,3 +163,77 @@ def test_workspace_keeps_a_user_json_next_to_the_figure(capsys, tmp_path):
     mine.unlink()
     assert main(argv) == 0 and main(argv) == 0  # its own map it replaces
     assert json.loads(mine.read_text())["kind"] == "mcdpr workspace map"
+
+
+def test_time_refuses_a_platform_off_the_floor(capsys, planned, tmp_path):
+    _, _, path = planned
+    doc = json.loads(path.read_text())
+    doc["states"][1]["platform"][0] = 1e6
+    bad = tmp_path / "far.json"
+    bad.write_text(json.dumps(doc))
+    one_line(capsys, ["time", str(bad), "--method", "toppra", "--out", str(tmp_path / "t")], "time",
+             "states[1].platform", "outside the floor bounds")
+
+
+def test_a_copied_path_of_a_shipped_scenario_uses_the_shipped_file(capsys, tmp_path):
+    assert main(["plan", "mopick_experiment", "--seed", "1", "--time", "5", "--no-figures",
+                 "--out", str(tmp_path / "p")]) == 0
+    doc = json.loads((tmp_path / "p" / "path.json").read_text())
+    doc["extra"]["scenario_file"] = "/elsewhere/environments/scenarios/mopick_experiment.toml"
+    (tmp_path / "copied.json").write_text(json.dumps(doc))
+    capsys.readouterr()
+    assert main(["time", str(tmp_path / "copied.json"), "--method", "ruckig", "--out", str(tmp_path / "t")]) == 0
+    doc["extra"]["scenario_file"] = "/elsewhere/my_scenario.toml"
+    (tmp_path / "copied.json").write_text(json.dumps(doc))
+    one_line(capsys, ["time", str(tmp_path / "copied.json"), "--method", "ruckig", "--out", str(tmp_path / "t2")],
+             "time", "my_scenario.toml", "--scenario")
+
+
+def test_timing_limits_are_checked_before_planning(capsys, tmp_path):
+    one_line(capsys, ["plan", "mopick_experiment", "--timing", "cubic", "--duration", "1e7", "--no-figures",
+                      "--out", str(tmp_path / "p")], "plan", "--duration")
+    assert not (tmp_path / "p").exists()
+
+
+def test_too_many_samples_and_a_future_file_version(capsys, planned, tmp_path):
+    from planner.planning.path import load_path
+    from planner.scenario import load_scenario
+    from planner.errors import InputError
+    from planner.timing import time_and_export
+
+    d, sc_file, path = planned
+    p = load_path(path)
+    sc = load_scenario(sc_file)
+    with pytest.raises(InputError, match="samples"):
+        time_and_export(sc, p, "cubic", tmp_path / "x", rate=10_000.0, duration=500.0)
+    assert not (tmp_path / "x").exists()
+    rep = time_and_export(sc, p, "ruckig", tmp_path / "ok")
+    assert rep.ok
+    doc = json.loads((tmp_path / "ok" / "trajectory.json").read_text())
+    doc["version"] = 99
+    (tmp_path / "v99.json").write_text(json.dumps(doc))
+    one_line(capsys, ["verify", str(tmp_path / "v99.json"), "--scenario", str(sc_file)], "verify", "version", "99")
+
+
+def test_negative_margin_min_is_refused(capsys, tmp_path):
+    text = (SCENARIOS_DIR / "mopick_experiment.toml").read_text().replace("margin_min = 0.5", "margin_min = -5.0")
+    text = text.replace('robot = "../robots/', f'robot = "{SCENARIOS_DIR.parent / "robots"}/')
+    f = tmp_path / "neg.toml"
+    f.write_text(text)
+    one_line(capsys, ["plan", str(f), "--no-figures", "--out", str(tmp_path / "p")], "plan", "neg.toml",
+             "planning.margin_min", "greater than or equal to 0")
+    one_line(capsys, ["plan", "mopick_experiment", "--margin-min", "-1", "--no-figures", "--out", str(tmp_path / "p")],
+             "plan", "--margin-min")
+    from planner.errors import InputError
+    from planner.planning.transcription import plan_transcription
+    from planner.scenario import load_scenario
+
+    with pytest.raises(InputError, match="margin_min"):
+        plan_transcription(load_scenario("mopick_experiment"), margin_min=-1.0)
+
+
+def test_bench_time_and_seed_bounds(capsys, tmp_path):
+    base = ["bench", "mopick_experiment", "--planners", "RRTConnect", "--runs", "1", "--out", str(tmp_path / "b")]
+    one_line(capsys, base + ["--time", "inf"], "bench", "--time", "finite")
+    one_line(capsys, base + ["--time", "1", "--seed", str(2 ** 63)], "bench", "--seed")
+    assert not (tmp_path / "b").exists()
