@@ -37,7 +37,7 @@ def run(args) -> int:
             for job in jobs]
     seen: dict[Path, str] = {}
     for f, job, out in zip(files, jobs, outs):
-        d = (out or job.out or Path("results") / "jobs" / job.name).resolve()  # as run_job resolves it
+        d = Path(out or job.out or Path("results") / "jobs" / job.name).resolve()  # as run_job resolves it
         if d in seen:
             raise InputError(str(f), "name", f"job {job.name!r} would write into {d}, as {seen[d]} does: give the "
                              "jobs different names or export.dir")

@@ -80,3 +80,20 @@ def test_unreachable_task_is_reported_and_the_others_exported(tmp_path):
     assert [t["status"] for t in report["tasks"]] == status and not report["ok"]
     assert (tmp_path / "report.md").read_text().count("| task 1: ") == 1
     assert (tmp_path / "report.md").read_text().count("unplanned: ") == 1
+
+
+def test_cli_runs_a_job_file_into_its_export_dir(tmp_path, capsys):
+    """``mcdpr run JOB`` without --out writes into the job's export.dir (the README's main
+    command takes this path)."""
+    import tomli_w
+
+    from planner.cli.main import main
+
+    out = tmp_path / "exported"
+    f = tmp_path / "job.toml"
+    f.write_text(tomli_w.dumps(_job(export={"dir": str(out)})))
+    rc = main(["run", str(f)])
+    text = capsys.readouterr().out
+    assert rc == 0, text
+    assert "2/2 tasks done" in text
+    assert (out / "report.md").exists() and (out / "task_02" / "path.json").exists()
