@@ -103,10 +103,13 @@ def test_polytope_centroid_matches_delaunay(source, data):
     V = _vertices(A, b, scale)
     r = N.shape[1]
     s, W, w, G, h = problem_of(case, bc)
+    # scipy's default options for 5-D add Qz, a point at infinity that can end up in the
+    # simplices (index len(V)); without it, rare precision failures are joggled
     try:
-        tri = Delaunay(V)
-    except QhullError:  # rare precision failures in 5-D: joggle
-        tri = Delaunay(V, qhull_options="QJ Qbb Qc Qz")
+        tri = Delaunay(V, qhull_options="Qbb Qc Qx Q12")
+    except QhullError:
+        tri = Delaunay(V, qhull_options="QJ Qbb Qc")
+    assert tri.simplices.max() < len(V)
     S = V[tri.simplices]
     vol = np.abs(np.linalg.det(S[:, 1:] - S[:, :1]))
     c = (vol[:, None] * S.mean(axis=1)).sum(axis=0) / vol.sum()
