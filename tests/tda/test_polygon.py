@@ -11,6 +11,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from hypothesis import assume, given
@@ -103,14 +105,26 @@ def test_polytope_centroid_matches_delaunay(source, data):
     V = _vertices(A, b, scale)
     r = N.shape[1]
     s, W, w, G, h = problem_of(case, bc)
-    # scipy's default options for 5-D add Qz, a point at infinity that can end up in the
-    # simplices (index len(V)); without it, rare precision failures are joggled
-    try:
-        tri = Delaunay(V, qhull_options="Qbb Qc Qx Q12")
-    except QhullError:
-        tri = Delaunay(V, qhull_options="QJ Qbb Qc")
-    assert tri.simplices.max() < len(V)
-    S = V[tri.simplices]
+    hull_volume = ConvexHull(V).volume
+
+    def triangulation(opts):
+        """Simplices (k, r + 1, r) of a Delaunay triangulation of V, None when it does not
+        fill the hull exactly (in 5-D, scipy's default Qz can leave its point at infinity in
+        the simplices, or overlapping ones)."""
+        try:
+            tri = Delaunay(V) if opts is None else Delaunay(V, qhull_options=opts)
+        except QhullError:
+            return None
+        if tri.simplices.max() >= len(V):
+            return None
+        S = V[tri.simplices]
+        vol = np.abs(np.linalg.det(S[:, 1:] - S[:, :1])).sum() / math.factorial(r)
+        return S if abs(vol / hull_volume - 1) <= 1e-6 else None
+
+    S = triangulation(None)
+    if S is None:  # joggled input: a simplicial triangulation of the same points
+        S = triangulation("QJ")
+    assert S is not None, "no Delaunay triangulation of the vertices fills their hull"
     vol = np.abs(np.linalg.det(S[:, 1:] - S[:, :1]))
     c = (vol[:, None] * S.mean(axis=1)).sum(axis=0) / vol.sum()
     td = tda(case, bc)
