@@ -37,9 +37,14 @@ class _Spec(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=False)
 
 
+#: a mass [kg]: > 0 and at most 1,000 t (beyond that the statics overflow into NaN tensions
+#: long before any robot is that heavy)
+Mass = Annotated[Finite, Field(gt=0, le=1e6)]
+
+
 class PlatformSpec(_Spec):
     model: Literal["point2", "planar3", "point3", "spatial6"]
-    mass: Annotated[Finite, Field(gt=0)]
+    mass: Mass
     com: Vec3 = (0.0, 0.0, 0.0)
     inertia: Any = None
     radius: Annotated[Finite, Field(gt=0)] | None = None
@@ -74,7 +79,7 @@ class PlatformSpec(_Spec):
 
 class BaseSpec(_Spec):
     name: Annotated[str, Field(min_length=1)]
-    mass: Annotated[Finite, Field(gt=0)]
+    mass: Mass
     com: Vec3
     contacts: list[Vec2]
     friction: Annotated[Number, Field(ge=0)]
@@ -146,7 +151,7 @@ class Defaults(_Spec):
 
 class RobotSpec(_Spec):
     name: Annotated[str, Field(min_length=1)]
-    gravity: Annotated[Finite, Field(gt=0)] = 9.81
+    gravity: Annotated[Finite, Field(gt=0, le=100)] = 9.81  # m/s^2
     platform: PlatformSpec
     bases: Annotated[list[BaseSpec], Field(min_length=1)]
     cables: Annotated[list[CableSpec], Field(min_length=1)]

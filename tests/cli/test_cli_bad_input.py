@@ -237,3 +237,15 @@ def test_bench_time_and_seed_bounds(capsys, tmp_path):
     one_line(capsys, base + ["--time", "inf"], "bench", "--time", "finite")
     one_line(capsys, base + ["--time", "1", "--seed", str(2 ** 63)], "bench", "--seed")
     assert not (tmp_path / "b").exists()
+
+
+def test_robot_masses_are_bounded(capsys, tmp_path):
+    import re
+
+    from planner.model.loader import ROBOTS_DIR
+
+    text = (ROBOTS_DIR / "mopick.toml").read_text()
+    head, rest = text.split("[platform]", 1)
+    f = tmp_path / "heavy.toml"
+    f.write_text(head + "[platform]" + re.sub(r"mass = [0-9.]+", "mass = 1e308", rest, count=1))
+    one_line(capsys, ["tda", str(f), *CONF], "tda", "heavy.toml", "platform.mass", "1000000")
