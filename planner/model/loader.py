@@ -37,9 +37,9 @@ class _Spec(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=False)
 
 
-#: a mass [kg]: > 0 and at most 1,000 t (beyond that the statics overflow into NaN tensions
-#: long before any robot is that heavy)
-Mass = Annotated[Finite, Field(gt=0, le=1e6)]
+#: a mass [kg]: > 0 and at most 1e12 (huge base masses model immovable bases; near 1e308
+#: the statics overflow into NaN tensions)
+Mass = Annotated[Finite, Field(gt=0, le=1e12)]
 
 
 class PlatformSpec(_Spec):

@@ -248,4 +248,4 @@ def test_robot_masses_are_bounded(capsys, tmp_path):
     head, rest = text.split("[platform]", 1)
     f = tmp_path / "heavy.toml"
     f.write_text(head + "[platform]" + re.sub(r"mass = [0-9.]+", "mass = 1e308", rest, count=1))
-    one_line(capsys, ["tda", str(f), *CONF], "tda", "heavy.toml", "platform.mass", "1000000")
+    one_line(capsys, ["tda", str(f), *CONF], "tda", "heavy.toml", "platform.mass", "1000000000000")
