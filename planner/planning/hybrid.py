@@ -67,9 +67,10 @@ def seed_speed_ratio(scenario: Scenario, path: Path, **options) -> float:
     import numpy as np
 
     from planner.planning.transcription.initial import initial_from_path
+    from planner.planning.transcription.planner import RUN_KEYWORDS
     from planner.planning.transcription.settings import resolve
 
-    st = resolve(scenario, **{k: v for k, v in options.items() if k != "margin_repairs"})
+    st = resolve(scenario, **{k: v for k, v in options.items() if k not in RUN_KEYWORDS})
     X = initial_from_path(path, st.steps, st.waypoint_steps)
     V = np.diff(X, axis=0) / st.dt
     ratio = float(np.linalg.norm(V[:, :3], axis=1).max() / st.platform_speed)

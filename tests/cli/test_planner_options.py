@@ -111,3 +111,14 @@ def test_plan_cli_honours_margin_min_and_weights(capsys, tmp_path):
     assert mu[1:].min() >= 2.0 and mu[1:].min() < 2.05  # the floor binds with base motion weighted
     assert doc["extra"]["k4"] == 60.0
     assert "(>= 2)" in out
+
+
+@pytest.mark.parametrize("planner", ["hybrid", "transcription"])
+def test_plan_cli_runs_the_scenario_level_planners_with_progress(capsys, tmp_path, planner):
+    """The CLI hands the transcription's own keywords (progress) to hybrid and transcription
+    alike; the hybrid's settings resolution must not take them for settings."""
+    rc = main(["plan", "mopick_experiment", "--planner", planner, "--seed", "1", "--no-figures",
+               "--out", str(tmp_path)])
+    out, err = capsys.readouterr()
+    assert rc == 0, (out, err)
+    assert json.loads((tmp_path / "path.json").read_text())["planner"] == planner

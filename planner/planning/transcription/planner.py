@@ -37,6 +37,9 @@ SAFETY = 1e-5
 OBJECTIVE = "-k3 sum mu + k4 sum |base step|^2"
 #: re-solves allowed when the only violations are margin dips between steps
 MARGIN_REPAIRS = 3
+#: keyword arguments of :func:`plan_transcription` that are not settings (the rest go to
+#: :func:`planner.planning.transcription.settings.resolve`)
+RUN_KEYWORDS = ("margin_repairs", "progress", "progress_every")
 #: a repaired step's margin floor is raised by this multiple of its edge's deficit
 REPAIR_GAIN = 1.5
 
