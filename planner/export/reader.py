@@ -5,6 +5,7 @@ checking it against the robot it claims to drive. Bad files raise
 from __future__ import annotations
 
 import csv
+import io
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -14,6 +15,7 @@ import numpy as np
 from planner.errors import InputError
 from planner.export.table import columns, rate_name
 from planner.export.writers import FORMAT, VERSION
+from planner.model.loader import read_text
 from planner.model.robot import Robot
 
 
@@ -102,8 +104,8 @@ def load_trajectory(path, robot: Robot) -> ExportedTrajectory:
     suffix = path.suffix.lower()
     if suffix == ".json":
         try:
-            doc = json.loads(path.read_text(encoding="utf-8"))
-        except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+            doc = json.loads(read_text(path))
+        except json.JSONDecodeError as exc:
             raise InputError(src, "", f"not valid JSON ({exc})") from None
         if not isinstance(doc, dict) or doc.get("format") != FORMAT:
             raise InputError(src, "format", f"not an exported trajectory (expected format {FORMAT!r})")
@@ -124,11 +126,7 @@ def load_trajectory(path, robot: Robot) -> ExportedTrajectory:
         acc_get = (lambda c: _column(acc, c, src, K, "accelerations")) if isinstance(acc, dict) else None
         return _assemble(robot, lambda c: _column(data, c, src, K), src, meta, acc_get)
     if suffix == ".csv":
-        try:
-            with path.open(newline="", encoding="utf-8") as fh:
-                rows = list(csv.reader(fh))
-        except UnicodeDecodeError as exc:
-            raise InputError(src, "", f"not UTF-8 text (byte {exc.start}): is it the right file?") from None
+        rows = list(csv.reader(io.StringIO(read_text(path), newline="")))
         if not rows:
             raise InputError(src, "", "empty file")
         header = rows[0]

@@ -170,12 +170,15 @@ def scenario_from_dict(raw: dict, source: str = "<memory>", base_dir: Path | Non
         else:
             cfg = _configuration(robot, wp.platform, start.bases, source, where)
         waypoints.append(Waypoint(cfg.platform, wp.payload, wp.action, bases))
-    p = spec.planning
-    planning = PlanningSettings(float(p.margin_min), frozen_array(p.rws_box), float(p.d_min),
-                                float(p.clearance), float(p.time))
+    planning = _planning(spec.planning)
     transcription = _transcription(spec.transcription, len(waypoints), source)
     return Scenario(spec.name, robot, floor, tuple(obstacles), start, tuple(waypoints), planning, source,
                     transcription)
+
+
+def _planning(p: PlanningSpec) -> PlanningSettings:
+    return PlanningSettings(float(p.margin_min), frozen_array(p.rws_box), float(p.d_min), float(p.clearance),
+                            float(p.time))
 
 
 def _transcription(t: TranscriptionSpec | None, n_waypoints: int, source: str) -> TranscriptionSettings | None:
@@ -238,8 +241,7 @@ def with_overrides(scenario: Scenario, source: str, planning: dict | None = None
         except ValidationError as err:
             fld, msg = _first_error(err, raw)
             raise InputError(source, f"planning.{fld}", msg) from None
-        out = replace(out, planning=PlanningSettings(float(p.margin_min), frozen_array(p.rws_box), float(p.d_min),
-                                                     float(p.clearance), float(p.time)))
+        out = replace(out, planning=_planning(p))
     if transcription:
         cur = {k: (list(v) if isinstance(v, tuple) else v)
                for k, v in asdict(scenario.transcription or TranscriptionSettings()).items() if v is not None}
