@@ -14,6 +14,7 @@ from planner.model.loader import Finite, _first_error, load_robot, read_toml, sh
 from planner.model.robot import frozen_array
 from planner.jobs.model import Job, PlannerSettings, Task, TimingSettings
 from planner.scenario import load_scenario
+from planner.timing.pipeline import MAX_DURATION, MAX_RATE, MIN_RATE
 
 JOBS_DIR = Path(__file__).resolve().parents[2] / "environments" / "jobs"
 Positive = Annotated[Finite, Field(gt=0)]
@@ -45,8 +46,8 @@ class PlannerSpec(_Spec):
 
 class TimingSpec(_Spec):
     method: Literal["cubic", "toppra", "ruckig"] = "toppra"
-    rate: Annotated[Finite, Field(ge=1.0, le=10_000.0)] = 100.0  # as planner.timing.pipeline MIN_RATE, MAX_RATE
-    duration: Annotated[Finite, Field(gt=0, le=1e6)] | None = None  # as planner.timing.pipeline MAX_DURATION
+    rate: Annotated[Finite, Field(ge=MIN_RATE, le=MAX_RATE)] = 100.0
+    duration: Annotated[Finite, Field(gt=0, le=MAX_DURATION)] | None = None
     dynamic: Annotated[bool, Strict()] = False
 
 
