@@ -76,10 +76,11 @@ def run(args) -> int:
                             ("--duration", args.duration is not None)):
             if given:
                 raise InputError(flag, "", "needs --timing METHOD (cubic, toppra or ruckig)")
-    else:  # the timing stage's limits, checked before planning
+    rate = 100.0 if args.rate is None else args.rate
+    if args.timing is not None:  # the timing stage's limits, checked before planning
         from planner.timing.pipeline import check_duration, check_rate
 
-        check_rate(100.0 if args.rate is None else args.rate)
+        check_rate(rate)
         if args.duration is not None:
             check_duration(args.duration)
     options = parse_set(getattr(args, "set", None))
@@ -114,8 +115,7 @@ def run(args) -> int:
     if path.ok and args.timing is not None:
         from planner.timing import time_and_export
 
-        rep = time_and_export(sc, path, args.timing, FsPath(args.export or args.out),
-                              rate=100.0 if args.rate is None else args.rate,
+        rep = time_and_export(sc, path, args.timing, FsPath(args.export or args.out), rate=rate,
                               duration=args.duration, dynamic=args.dynamic)
         print(rep.message)
         if not rep.ok:

@@ -278,8 +278,6 @@ def _deadline_class():
             ca.Callback.__init__(self)
             self.nx, self.ng, self.npar = nx, ng, npar
             self.deadline = np.inf
-            self.progress = None
-            self.every = 5.0
             self.reset()
             self.construct("deadline", {})
 
