@@ -216,7 +216,7 @@ def markdown(doc: dict) -> str:
              "configuration).", "",
              "| robot | path | RWS | batch K | batch configs/s | batch us/config | single us (mean) | hsm ms | hsm (bases) ms | hull ms | hull (bases) ms | hull (bases) / single | hull (bases) / batch | hull / single |",
              "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
-    for name, r in doc["robots"].items():
+    for r in doc["robots"].values():
         for kind, x in r["rws"].items():
             rm = x["reference_ms_median"]
             lines.append(
@@ -229,7 +229,7 @@ def markdown(doc: dict) -> str:
     lines += ["", "## Margins against the references (same configurations)", "",
               "| robot | RWS | reference | configs | inside | max abs diff inside | outside | same sign outside | max abs diff outside | -inf (ref) | -inf agree |",
               "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
-    for name, r in doc["robots"].items():
+    for r in doc["robots"].values():
         for kind, x in r["rws"].items():
             for m in ("hsm", "hull"):
                 c = x["vs_" + m]

@@ -76,7 +76,7 @@ def planar_aws(out: Path) -> list[str]:
     P = aws_hull(s.W, tension_spaces(robot, s, True)).points
     ext = np.abs(P).max() * 1.3
     tt = np.linspace(-ext, ext, 2)
-    for k, (e, d, names) in enumerate(zip(facets.normals, facets.offsets, facets.binding)):
+    for e, d, names in zip(facets.normals, facets.offsets, facets.binding):
         base_rows = [x for x in names if not x.startswith("tension")]
         style = dict(color="tab:red", lw=1.4) if base_rows else dict(color="0.5", lw=0.8)
         p0 = e * d

@@ -37,10 +37,21 @@ from planner.model.loader import robot_from_dict
 # ---------------------------------------------------------------------------------------
 # hypothesis: no deadline (numba compiles on first call); example counts are set per test
 # with ``examples(n)``, sized so the whole suite stays well under two minutes on 2 cores.
-# HYPOTHESIS_EXAMPLES_FACTOR=10 runs ten times as many (a thorough run before a release).
-settings.register_profile("mcdpr", deadline=None, print_blob=True,
-                          suppress_health_check=[HealthCheck.too_slow])
-settings.load_profile("mcdpr")
+#
+# Profiles (HYPOTHESIS_PROFILE picks one; by default "ci" when the CI variable is set, as CI
+# sets it, else "dev"):
+#   ci        derandomized: the same commit always draws the same cases, so a CI run
+#             fails only on a change, never on a newly drawn case;
+#   dev       random draws on every run (what a developer runs locally);
+#   thorough  random draws, for releases and for hunting cases; with
+#             HYPOTHESIS_EXAMPLES_FACTOR=10 ten times as many examples (see the README).
+# Every profile prints the reproduce blob of a failing example.
+_COMMON = dict(deadline=None, print_blob=True, suppress_health_check=[HealthCheck.too_slow])
+settings.register_profile("ci", derandomize=True, database=None, **_COMMON)
+settings.register_profile("dev", **_COMMON)
+settings.register_profile("thorough", **_COMMON)
+HYPOTHESIS_PROFILE = os.environ.get("HYPOTHESIS_PROFILE") or ("ci" if os.environ.get("CI") else "dev")
+settings.load_profile(HYPOTHESIS_PROFILE)
 EXAMPLES_FACTOR = float(os.environ.get("HYPOTHESIS_EXAMPLES_FACTOR", "1"))
 
 

@@ -14,9 +14,9 @@ from planner.model.loader import Finite, _first_error, load_robot, read_toml, sh
 from planner.model.robot import frozen_array
 from planner.jobs.model import Job, PlannerSettings, Task, TimingSettings
 from planner.scenario import load_scenario
+from planner.shipped import JOBS_DIR
 from planner.timing.pipeline import MAX_DURATION, MAX_RATE, MIN_RATE
 
-JOBS_DIR = Path(__file__).resolve().parents[2] / "environments" / "jobs"
 Positive = Annotated[Finite, Field(gt=0)]
 NonNegative = Annotated[Finite, Field(ge=0)]
 

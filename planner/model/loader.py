@@ -18,6 +18,7 @@ from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError, fiel
 from planner.errors import InputError
 from planner.model.robot import MOBILITIES, PLATFORM_MODELS, Base, Cable, Platform, Robot
 from planner.model.robot import frozen_array as _ro
+from planner.shipped import ROBOTS_DIR
 
 # Strict numbers: a TOML boolean or a quoted number where a number belongs is an error,
 # not silently converted (integers are accepted as floats).
@@ -351,9 +352,6 @@ def shipped_file(path: str | Path, directory: Path, kind: str) -> Path:
         shipped = ", ".join(sorted(f.stem for f in directory.glob("*.toml")))
         raise InputError(str(path), "", f"file not found (shipped {kind}: {shipped or 'none'})")
     return p
-
-
-ROBOTS_DIR = Path(__file__).resolve().parents[2] / "environments" / "robots"
 
 
 def resolve_robot_path(path: str | Path) -> Path:

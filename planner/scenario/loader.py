@@ -14,8 +14,8 @@ from planner.model.config import Configuration
 from planner.model.loader import Finite, Vec2, Vec3, _first_error, load_robot, read_toml, shipped_file
 from planner.model.robot import frozen_array
 from planner.scenario.model import Box, Cylinder, PlanningSettings, Scenario, TranscriptionSettings, Waypoint
+from planner.shipped import SCENARIOS_DIR
 
-SCENARIOS_DIR = Path(__file__).resolve().parents[2] / "environments" / "scenarios"
 Positive = Annotated[Finite, Field(gt=0)]
 NonNegative = Annotated[Finite, Field(ge=0)]
 #: a strict integer (a TOML float or boolean where a step count belongs is an error)

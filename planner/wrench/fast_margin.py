@@ -1168,7 +1168,7 @@ class MarginEvaluator:
         cab[:, _TOL] = 1e-10 * np.maximum(1.0, ra.t_max)
         rows: list[list[list[float]]] = []
         g = ra.gravity
-        for i, c in enumerate(robot.cables):
+        for c in robot.cables:
             j = c.base
             base = robot.bases[j]
             out = []

@@ -23,9 +23,9 @@ from planner.kinematics.zonotope import hrep_vertices, zonotope_facets, zonotope
 from planner.wrench.aws_vrep import merge_planes
 
 from conftest import examples, robot_cases
+from kinematics_helpers import MOBILITIES, small_joint_count
 
 LOW = ("point2", "planar3", "point3")  # brute-force hulls stay cheap for n <= 3
-from kinematics_helpers import MOBILITIES, small_joint_count
 
 
 def box_vertices(limits: np.ndarray) -> np.ndarray:

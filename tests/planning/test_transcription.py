@@ -163,7 +163,7 @@ def test_solution_satisfies_every_constraint(solved, name):
 
 
 def test_report_fields_and_speed(solved):
-    for name, (sc, path) in solved.items():
+    for name, (_sc, path) in solved.items():
         e = path.extra
         for key in ("ipopt_status", "iterations", "build_time", "solve_time", "objective", "step_times", "dt"):
             assert key in e, key
@@ -432,7 +432,7 @@ def test_swept_rows_are_exact_for_a_moving_base():
         # the largest least row value over unit n: the grid's best angle, then refined
         k = int(np.argmax(clr.separation(it, g0, g1, grid)))
         th0, dth = 2 * np.pi * k / len(grid), 2 * np.pi / len(grid)
-        res = minimize_scalar(lambda th: -clr.separation(it, g0, g1, np.array([[np.cos(th), np.sin(th)]]))[0],
+        res = minimize_scalar(lambda th, g0=g0, g1=g1: -clr.separation(it, g0, g1, np.array([[np.cos(th), np.sin(th)]]))[0],
                               bounds=(th0 - dth, th0 + dth), method="bounded", options={"xatol": 1e-12})
         best = -res.fun
         exact = LineString([m0, m1]).distance(Point(it.center)) - it.R

@@ -121,7 +121,7 @@ def test_velocity_interval_is_the_twist_margin_and_the_cable_rates(task):
             continue
         assert (vlo[q] <= vhi[q]) == (nu > 0), (q, nu, vlo[q], vhi[q])
         model = first_order_model(task.robot, config)
-        rates = lambda v: np.abs(model.cable_rates(tw, np.array([-v])))  # joint x = -rho_dot (yaw pi)
+        rates = lambda v, model=model, tw=tw: np.abs(model.cable_rates(tw, np.array([-v])))  # joint x = -rho_dot (yaw pi)
         if vlo[q] <= vhi[q]:
             both += 1
             for v in np.linspace(vlo[q], vhi[q], 5):

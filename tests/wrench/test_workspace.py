@@ -39,7 +39,7 @@ def mopick():
 def test_parse_grid(robot_name, text, axes):
     grid = parse_grid(planner.load_robot(robot_name), text)
     assert [g[0] for g in grid] == [a[0] for a in axes]
-    for (name, values), (_, lo, hi, k) in zip(grid, axes):
+    for (_name, values), (_, lo, hi, k) in zip(grid, axes):
         np.testing.assert_array_equal(values, np.linspace(lo, hi, k))
 
 
