@@ -34,6 +34,10 @@ from scipy.spatial.transform import Rotation
 import planner
 from planner.model.loader import robot_from_dict
 
+# the CLI's first-run compile notices (planner.kernels) would land in the stderr that tests
+# compare; tests of the notices themselves run the CLI in a subprocess without this
+os.environ.setdefault("MCDPR_COMPILE_NOTICE", "0")
+
 # ---------------------------------------------------------------------------------------
 # hypothesis: no deadline (numba compiles on first call); example counts are set per test
 # with ``examples(n)``, sized so the whole suite stays well under two minutes on 2 cores.

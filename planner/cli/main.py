@@ -59,6 +59,9 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "command", None):
         parser.print_help()
         return 2
+    from planner.kernels import announce_compiles
+
+    announce_compiles(args.command)
     try:
         for name in ("out", "export", "scenario", "path", "trajectory", "job", "config", "robot"):
             if getattr(args, name, None) == "":

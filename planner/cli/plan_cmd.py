@@ -102,8 +102,12 @@ def run(args) -> int:
         kwargs["progress"] = _ipopt_progress
     path = plan_scenario(sc, args.planner, args.time, args.seed, args.objective, **kwargs)
     # what `mcdpr time` needs to find this scenario again (the file, and an overridden margin)
-    if FsPath(sc.source).is_file():
-        path.extra["scenario_file"] = str(FsPath(sc.source).resolve())
+    from planner.shipped import display_path, shipped_path
+
+    if shipped_path(sc.source) is not None:  # environments/scenarios/NAME.toml: found again on any machine
+        path.extra["scenario_file"] = sc.source
+    elif FsPath(sc.source).is_file():
+        path.extra["scenario_file"] = display_path(FsPath(sc.source).resolve())
     if getattr(args, "margin_min", None) is not None:
         path.extra["margin_min"] = sc.planning.margin_min
     out = FsPath(args.out)

@@ -14,7 +14,7 @@ def register(sub) -> None:
                        "the others still run.")
     p.add_argument("job", help="job file (TOML), a shipped job name, or a directory of job files")
     p.add_argument("--out", default=None, metavar="DIR",
-                   help="output directory (default: the job's export.dir, else results/jobs/<name>; for a directory "
+                   help="output directory (default: the job's export.dir, else runs/<name>; for a directory "
                    "of jobs: DIR/<name>)")
     p.set_defaults(func=run)
 
@@ -23,7 +23,7 @@ def run(args) -> int:
     from pathlib import Path
 
     from planner.jobs.loader import JOBS_DIR, load_job
-    from planner.jobs.runner import job_files, run_job
+    from planner.jobs.runner import job_files, output_dir, run_job
 
     target = Path(args.job)
     local = target.is_file() or (target.is_dir() and bool(job_files(target)))
@@ -37,7 +37,7 @@ def run(args) -> int:
             for job in jobs]
     seen: dict[Path, str] = {}
     for f, job, out in zip(files, jobs, outs):
-        d = Path(out or job.out or Path("results") / "jobs" / job.name).resolve()  # as run_job resolves it
+        d = output_dir(job, out).resolve()
         if d in seen:
             raise InputError(str(f), "name", f"job {job.name!r} would write into {d}, as {seen[d]} does: give the "
                              "jobs different names or export.dir")

@@ -48,6 +48,9 @@ def resolve_scenario(path, explicit: str | None, source: str):
         return sc
     recorded = path.extra.get("scenario_file")
     if recorded is not None:
+        from planner.shipped import shipped_path
+
+        recorded = str(shipped_path(recorded) or recorded)
         if not FsPath(recorded).is_file():
             shipped = SCENARIOS_DIR / FsPath(recorded).name  # planned on a shipped file elsewhere (a copied path)
             if FsPath(recorded).parent.name != "scenarios" or not shipped.is_file():

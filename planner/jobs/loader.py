@@ -14,7 +14,7 @@ from planner.model.loader import Finite, _first_error, load_robot, read_toml, sh
 from planner.model.robot import frozen_array
 from planner.jobs.model import Job, PlannerSettings, Task, TimingSettings
 from planner.scenario import load_scenario
-from planner.shipped import JOBS_DIR
+from planner.shipped import JOBS_DIR, display_path
 from planner.timing.pipeline import MAX_DURATION, MAX_RATE, MIN_RATE
 
 Positive = Annotated[Finite, Field(gt=0)]
@@ -149,4 +149,4 @@ def job_from_dict(raw: dict, source: str = "<memory>", base_dir: Path | None = N
 def load_job(path: str | Path) -> Job:
     """Load a job file; shipped jobs can be named without a path: ``warehouse_shift``."""
     p = shipped_file(path, JOBS_DIR, "jobs")
-    return job_from_dict(read_toml(p), source=str(p), base_dir=p.parent)
+    return job_from_dict(read_toml(p), source=display_path(p), base_dir=p.parent)

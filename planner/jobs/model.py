@@ -60,7 +60,7 @@ class TimingSettings:
 class Job:
     """A job: ``scenario`` (robot, floor plan, obstacles, start, planning defaults; its own
     way-points are not used), ``tasks`` in order, ``planner`` and ``timing`` settings, and
-    ``out`` the export directory (None: ``results/jobs/<name>``)."""
+    ``out`` the export directory (None: ``runs/<name>``)."""
 
     name: str
     scenario: Scenario

@@ -98,12 +98,21 @@ def time_and_export(scenario: Scenario, path, method: str, out_dir: FsPath, rate
             "acceleration_use": rep.timing.acceleration.ratio}
 
 
+#: where a job writes when neither --out nor its export.dir says (untracked: in .gitignore)
+DEFAULT_RUNS_DIR = FsPath("runs")
+
+
+def output_dir(job: Job, out: str | os.PathLike | None = None) -> FsPath:
+    """The directory ``job`` writes into: ``out``, else its export.dir, else runs/<name>."""
+    return FsPath(out or job.out or DEFAULT_RUNS_DIR / job.name)
+
+
 def run_job(job: Job, out: str | os.PathLike | None = None, progress: Callable[[str], None] | None = None) -> JobReport:
     """Run ``job`` (see the module docstring); ``out`` overrides the job's export directory."""
     from planner.planning.multi_segment import plan_scenario
 
     say = progress or (lambda msg: print(msg, file=sys.stderr, flush=True))
-    out_dir = FsPath(out or job.out or FsPath("results") / "jobs" / job.name)
+    out_dir = output_dir(job, out)
     out_dir.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     sc = job.scenario

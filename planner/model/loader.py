@@ -18,7 +18,7 @@ from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError, fiel
 from planner.errors import InputError
 from planner.model.robot import MOBILITIES, PLATFORM_MODELS, Base, Cable, Platform, Robot
 from planner.model.robot import frozen_array as _ro
-from planner.shipped import ROBOTS_DIR
+from planner.shipped import ROBOTS_DIR, display_path
 
 # Strict numbers: a TOML boolean or a quoted number where a number belongs is an error,
 # not silently converted (integers are accepted as floats).
@@ -338,7 +338,7 @@ def read_json(path: str | Path):
 def load_robot(path: str | Path) -> Robot:
     """Load a robot file (TOML). Shipped robots can be named without a path: ``mopick``."""
     p = shipped_file(path, ROBOTS_DIR, "robots")
-    return robot_from_dict(read_toml(p), source=str(p))
+    return robot_from_dict(read_toml(p), source=display_path(p))
 
 
 def shipped_file(path: str | Path, directory: Path, kind: str) -> Path:

@@ -100,6 +100,7 @@ from planner.planning.smoothing import DEFAULT_LEVELS, sample_count, smooth_unti
 from planner.planning.validity import ValidityChecker
 from planner.scenario.model import Scenario
 from planner.statics.frames import platform_frame
+from planner.wrench.fast_margin import evaluator
 
 PLANNER_NAME = "iterative"
 
@@ -946,6 +947,9 @@ def plan_iterative(scenario: Scenario, seed: int | None = None, time_limit: floa
     opts = IterativeOptions.of(options)
     if time_limit is not None and not (math.isfinite(time_limit) and time_limit > 0):
         raise InputError("--time", "", f"must be > 0 s, got {time_limit}")
+    # the clock starts after the margin kernels (single and batched) are compiled or loaded:
+    # a one-time cost of the process, not planning
+    evaluator(scenario.robot).warm_up()
     t0 = _time.perf_counter()
     deadline = t0 + time_limit if time_limit is not None else math.inf
     robot = scenario.robot

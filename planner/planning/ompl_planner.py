@@ -209,9 +209,6 @@ def warm_up(smap: StateSpaceMap, checker: ValidityChecker, compiled: CompiledChe
     c = smap.vector_to_config(v)
     checker.motion(c, c)
     checker.margin(c)
-    k = 300  # above the evaluator's small-batch size: the parallel kernel the layout search uses
-    checker.margin_eval.batch(np.repeat(c.platform[None], k, axis=0), np.repeat(c.bases[None], k, axis=0),
-                              checker.rws(c))
     _binding(checker.robot, checker, c)
     checker.checks = checks
 

@@ -14,7 +14,7 @@ from planner.model.config import Configuration
 from planner.model.loader import Finite, Vec2, Vec3, _first_error, load_robot, read_toml, shipped_file
 from planner.model.robot import frozen_array
 from planner.scenario.model import Box, Cylinder, PlanningSettings, Scenario, TranscriptionSettings, Waypoint
-from planner.shipped import SCENARIOS_DIR
+from planner.shipped import SCENARIOS_DIR, display_path
 
 Positive = Annotated[Finite, Field(gt=0)]
 NonNegative = Annotated[Finite, Field(ge=0)]
@@ -221,7 +221,7 @@ def _inside_floor(floor: np.ndarray, bases: np.ndarray, source: str, fld: str) -
 def load_scenario(path: str | Path) -> Scenario:
     """Load a scenario file. Shipped scenarios can be named without a path: ``mopick_test``."""
     p = shipped_file(path, SCENARIOS_DIR, "scenarios")
-    return scenario_from_dict(read_toml(p), source=str(p), base_dir=p.parent)
+    return scenario_from_dict(read_toml(p), source=display_path(p), base_dir=p.parent)
 
 
 def with_overrides(scenario: Scenario, source: str, planning: dict | None = None,

@@ -93,14 +93,15 @@ def test_there_are_shipped_robots():
 @pytest.mark.parametrize("path", SHIPPED, ids=[Path(p).stem for p in SHIPPED])
 def test_shipped_robot_loads(path):
     robot = load_robot(path)
-    assert robot.name and robot.source == path
+    # shipped files are named the same on every machine (no absolute paths in messages or records)
+    assert robot.name and robot.source == f"environments/robots/{Path(path).name}"
     assert robot.m >= robot.n and robot.p >= 1
     assert robot.arrays.t_min.shape == (robot.m,)
     assert np.all(robot.arrays.t_min <= robot.arrays.t_max)
     # by name, without the path
     again = load_robot(Path(path).stem)
     assert_same_robot(again, robot)
-    assert Path(again.source).resolve() == (ROBOTS_DIR / Path(path).name).resolve()
+    assert again.source == robot.source and (ROBOTS_DIR / Path(path).name).is_file()
 
 
 def test_mopick_fields():

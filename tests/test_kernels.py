@@ -1,0 +1,55 @@
+"""The first-run compile notices: one line when numba starts compiling, one per finished
+top-level kernel (nested compilations are not counted), a summary, nothing for loads."""
+
+from __future__ import annotations
+
+import io
+import subprocess
+import sys
+
+import numpy as np
+from numba import njit
+from numba.core import event
+
+from planner.kernels import CompileAnnouncer
+
+
+def test_notices_for_top_level_compiles_only():
+    out = io.StringIO()
+    ann = CompileAnnouncer(out, estimate_s=12)
+
+    class Listener(event.Listener):
+        def on_start(self, ev):
+            ann.on_start(ev.data)
+
+        def on_end(self, ev):
+            ann.on_end(ev.data)
+
+    @njit  # not cached: compiled in this test
+    def inner(x):
+        return x * 2.0
+
+    @njit
+    def outer(x):
+        return inner(x) + np.sum(np.ones(3))
+
+    listener = Listener()
+    event.register("numba:compile", listener)
+    try:
+        assert outer(1.5) == 6.0
+        outer(2.5)  # already compiled: silent
+    finally:
+        event.unregister("numba:compile", listener)
+    ann.summary()
+    lines = out.getvalue().splitlines()
+    assert lines[0].startswith("mcdpr: compiling numba kernels, first run on this machine only, about 12 s")
+    done = [ln for ln in lines if ln.startswith("mcdpr:   compiled ")]
+    assert len(done) == 1 and "outer" in done[0], lines
+    assert lines[-1] == "mcdpr: compiled 1 kernels; later runs load them from the cache"
+
+
+def test_silenced_by_the_environment():
+    code = "import planner.kernels as k; print(k.announce_compiles('plan'))"
+    r = subprocess.run([sys.executable, "-c", code], env={"MCDPR_COMPILE_NOTICE": "0", "PATH": "/usr/bin"},
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and r.stdout.strip() == "None", r.stderr
