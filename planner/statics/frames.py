@@ -45,11 +45,14 @@ def platform_frame(model_code: int, pose: np.ndarray):
         R[0, 2] = s
         R[2, 0] = -s
         R[2, 2] = c
-    elif model_code == 2:
-        pos[:] = pose[:3]
     else:
-        pos[:] = pose[:3]
-        R = rotation_rpy(pose[3], pose[4], pose[5])
+        # element by element: a slice assignment compiles numba's shape-mismatch error path
+        # (string formatting), seconds on the first run of every machine
+        pos[0] = pose[0]
+        pos[1] = pose[1]
+        pos[2] = pose[2]
+        if model_code == 3:
+            R = rotation_rpy(pose[3], pose[4], pose[5])
     return pos, R
 
 

@@ -549,13 +549,12 @@ def _zono_single(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subs
     n = wrench_rows.shape[0]
     m = cab.shape[0]
     p = bases.shape[0]
-    P1 = np.empty((1, pose.shape[0]))
-    P1[0] = pose
-    B1 = np.empty((1, p, 3))
-    B1[0] = bases
-    R1 = np.empty((1, rws.shape[0], rws.shape[1]))
-    R1[0] = rws
-    E1 = np.empty((1, n))
+    # batch-of-one views (no copies; a row assignment would compile numba's shape-mismatch
+    # error path, seconds on a machine's first run)
+    P1 = pose.reshape((1, pose.shape[0]))
+    B1 = bases.reshape((1, p, 3))
+    R1 = rws.reshape((1, rws.shape[0], rws.shape[1]))
+    E1 = e_out.reshape((1, n))
     cb = np.empty(p)
     sb = np.empty(p)
     for j in range(p):
@@ -565,7 +564,6 @@ def _zono_single(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subs
     out = _zono_eval(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subsets, P1, 0,
                      B1, 0, cb, sb, R1, 0, facets_only, W, lo, hi, vals, verts, ework, D, work,
                      perm, z, M, E1)
-    e_out[:] = E1[0]
     return out
 
 
