@@ -176,7 +176,8 @@ def examples(out: Path) -> dict:
         for pname, path in paths.items():
             for method in ("cubic", "toppra", "ruckig"):
                 rep = time_and_export(sc, path, method, tmp / f"{pname}_{method}")
-                row = {"ok": rep.ok, "message": rep.message, "timing": rep.timing.to_dict(),
+                # the export went to a temporary directory: keep its machine path out of the results
+                row = {"ok": rep.ok, "message": rep.message.replace(str(tmp), "<tmp>"), "timing": rep.timing.to_dict(),
                        "verification": {"passed": rep.verification.ok, "checked": rep.verification.checked,
                                         "worst": rep.verification.worst,
                                         "violations": rep.verification.lines(10)},

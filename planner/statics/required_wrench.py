@@ -4,20 +4,20 @@ the platform origin."""
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from planner.errors import InputError
 from planner.model.robot import Robot
 from planner.statics.frames import platform_frame
 
 
+@njit(cache=True)
 def static_wrench_kernel(model_code: int, pose: np.ndarray, com: np.ndarray, mass: float,
                          gravity: float, external: np.ndarray) -> np.ndarray:
     """(6,) wrench the cables supply to hold ``mass`` [kg] at the platform com (platform
-    frame) against gravity and the ``external`` wrench (6,). Plain numpy (called from
-    Python only); the pose is passed to the compiled frame as a writeable float64 copy, the
-    array type the compiled kernels already use (a read-only one would be compiled anew)."""
-    _, R = platform_frame(model_code, np.array(pose, dtype=np.float64))
-    r = R @ np.asarray(com, dtype=np.float64)
+    frame) against gravity and the ``external`` wrench (6,)."""
+    _, R = platform_frame(model_code, pose)
+    r = R @ com
     fz = -mass * gravity
     w = np.empty(6)
     # external wrench of the weight: [0, 0, fz; r x (0, 0, fz)]
@@ -42,7 +42,9 @@ def static_wrench(robot: Robot, pose: np.ndarray, payload: float = 0.0,
     if not payload >= 0:
         raise InputError("payload", "", f"must be a number >= 0 kg, got {payload}")
     ext = np.zeros(6) if external is None else np.asarray(external, dtype=float)
-    return static_wrench_kernel(robot.platform.model.code, np.asarray(pose, dtype=float),
+    # the pose as a writeable float64 copy: the array type the other compiled kernels pass
+    # to platform_frame (a read-only one would compile another specialisation of it)
+    return static_wrench_kernel(robot.platform.model.code, np.array(pose, dtype=np.float64),
                                 robot.platform.com, robot.platform.mass + payload,
                                 robot.gravity, ext)
 

@@ -97,3 +97,18 @@ def test_cli_runs_a_job_file_into_its_export_dir(tmp_path, capsys):
     assert rc == 0, text
     assert "2/2 tasks done" in text
     assert (out / "report.md").exists() and (out / "task_02" / "path.json").exists()
+
+
+def test_default_output_is_the_untracked_runs_directory():
+    """The README's main command (`mcdpr run warehouse_shift`) leaves the checkout clean."""
+    import subprocess
+    from pathlib import Path
+
+    from planner.jobs.runner import output_dir
+
+    job = load_job("warehouse_shift")
+    d = output_dir(job)
+    assert job.out is None and d == Path("runs") / job.name
+    root = Path(__file__).resolve().parents[2]
+    r = subprocess.run(["git", "check-ignore", "-q", str(d / "task_01" / "trajectory.csv")], cwd=root)
+    assert r.returncode == 0, f"{d} is not ignored by git"
