@@ -20,10 +20,11 @@ import sys
 import time
 from typing import TextIO
 
-#: first-run compile time [s] per CLI command, from scripts/bench_first_run.py (rounded up)
-FIRST_RUN_SECONDS = {"plan": 30, "run": 45, "time": 40, "tda": 10, "margin": 20, "bench": 35, "verify": 30,
-                     "workspace": 20, "redundancy": 30, "study": 15}
-DEFAULT_SECONDS = 30
+#: first-run time [s] per CLI command measured by scripts/bench_first_run.py (rounded up:
+#: plan mopick_experiment 25.8 s, tda mopick 10.8 s, run warehouse_shift 63.2 s)
+FIRST_RUN_SECONDS = {"plan": 30, "tda": 12, "run": 65}
+#: commands not measured there (they compile the statics, TDA and export kernels as run does)
+DEFAULT_SECONDS = 45
 
 
 def cache_location() -> str:

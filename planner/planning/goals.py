@@ -8,6 +8,11 @@ base at its start bearing from the platform plus noise, at a radius in the reach
 annulus). Up to ``pool_size`` valid layouts are kept, and ``sampleGoal`` cycles through
 them. When none is found within ``attempts`` the way-point is reported as having no valid
 base layout, with the most common reason the samples failed.
+
+A way-point where the payload changes (a pick or a place) needs a layout that holds both
+the payload carried into it and the one carried out of it, at the same pose: every layout
+is checked with each (``after``, a second checker); when only the heavier load fails, the
+report says so, with the largest margin any tried layout reached with it.
 """
 
 from __future__ import annotations
@@ -34,8 +39,10 @@ def _wrap(a):
 
 
 def goal_vectors(problem: PlanningProblem, smap: StateSpaceMap, checker: ValidityChecker, rng: np.random.Generator,
-                 pool_size: int = 12, attempts: int = 3000, max_time: float = 5.0) -> list[np.ndarray]:
-    """Valid state vectors with the platform at the way-point (see the module docstring)."""
+                 pool_size: int = 12, attempts: int = 3000, max_time: float = 5.0,
+                 after: ValidityChecker | None = None) -> list[np.ndarray]:
+    """Valid state vectors with the platform at the way-point (see the module docstring);
+    ``after`` checks the payload carried out of the way-point where it differs."""
     robot = problem.scenario.robot
     wp = problem.goal
     label = problem.waypoint_label
@@ -51,9 +58,11 @@ def goal_vectors(problem: PlanningProblem, smap: StateSpaceMap, checker: Validit
             v = smap.config_to_vector(cfg)
         except Exception as exc:  # noqa: BLE001 - reported as the reason
             raise NoValidLayout(f"{label}: pinned base layout cannot be used: {exc}") from None
-        verdict = checker.explain(smap.vector_to_config(v))
-        if not verdict.valid:
-            raise NoValidLayout(f"{label} has no valid base layout: the pinned layout is invalid ({verdict.reason}: {verdict.detail})")
+        for chk in (checker,) if after is None else (checker, after):
+            verdict = chk.explain(smap.vector_to_config(v))
+            if not verdict.valid:
+                raise NoValidLayout(f"{label} has no valid base layout: the pinned layout is invalid "
+                                    f"{_with_load(chk, checker, after)}({verdict.reason}: {verdict.detail})")
         return [v]
 
     coords = robot.platform.model.pose_coords
@@ -119,6 +128,8 @@ def goal_vectors(problem: PlanningProblem, smap: StateSpaceMap, checker: Validit
     examples: dict[str, str] = {}
     t0 = time.perf_counter()
     tried = 0
+    held_before = 0  # layouts valid with the load carried in, but not with the one carried out
+    best_after = -np.inf  # the largest margin such a layout reached with the load carried out
     has_moving = any(blk.kind != FIXED for blk in smap.blocks)
     n_attempts = attempts if has_moving else 1
     for k in range(n_attempts):
@@ -128,18 +139,33 @@ def goal_vectors(problem: PlanningProblem, smap: StateSpaceMap, checker: Validit
             reasons["outside the floor"] += 1
             continue
         cfg = smap.vector_to_config(v)
-        if checker(cfg):
+        failing = None
+        if not checker(cfg):
+            failing = checker
+        elif after is not None and not after(cfg):
+            failing = after
+            held_before += 1
+            best_after = max(best_after, after.margin(cfg))
+        if failing is None:
             if all(np.max(np.abs(v - w)) > 0.02 for w in pool):
                 pool.append(v)
             if len(pool) >= pool_size:
                 break
         elif sum(reasons.values()) < 300:
-            verdict = checker.explain(cfg)
-            reasons[verdict.reason] += 1
-            examples.setdefault(verdict.reason, verdict.detail)
+            verdict = failing.explain(cfg)
+            key = f"{verdict.reason}{_with_load(failing, checker, after, short=True)}"
+            reasons[key] += 1
+            examples.setdefault(key, verdict.detail)
         if time.perf_counter() - t0 > max_time and k > 100:
             break
     if not pool:
+        if after is not None and held_before and best_after < after.margin_min:
+            raise NoValidLayout(
+                f"no base layout holds {after.payload:g} kg at {label} (platform {target.tolist()}, after its "
+                f"{problem.goal.action or 'payload change'}): {held_before} of {tried} layouts tried hold the "
+                f"{checker.payload:g} kg carried in, but with {after.payload:g} kg their largest margin is "
+                f"{best_after:.3g} N (margin_min {after.margin_min:g} N); try a lighter payload, a lower "
+                "margin_min or another way-point")
         common = ", ".join(f"{r} ({n})" for r, n in reasons.most_common(3))
         ex = "; ".join(f"{r}: {d}" for r, d in examples.items() if d)[:300]
         raise NoValidLayout(f"{label} has no valid base layout (platform {target.tolist()}): {tried} layouts tried; "
@@ -147,15 +173,24 @@ def goal_vectors(problem: PlanningProblem, smap: StateSpaceMap, checker: Validit
     return pool
 
 
+def _with_load(chk: ValidityChecker, before: ValidityChecker, after: ValidityChecker | None, short=False) -> str:
+    """'' for the load carried in; a note naming the load carried out for ``after``."""
+    if after is None or chk is before:
+        return ""
+    return f" with {after.payload:g} kg" if short else f"with the {after.payload:g} kg carried out "
+
+
 class WaypointGoal(ob.GoalSampleableRegion):
     """Goal region: platform at the way-point; ``sampleGoal`` cycles through a pool of
     valid layouts; ``distanceGoal`` is the platform's distance to the way-point."""
 
-    def __init__(self, si, smap: StateSpaceMap, target, pool: list[np.ndarray], threshold: float = 1e-6):
+    def __init__(self, si, smap: StateSpaceMap, target, pool: list[np.ndarray], threshold: float = 1e-6,
+                 after: ValidityChecker | None = None):
         super().__init__(si)
         self.smap = smap
         self.target = np.asarray(target, dtype=float)
         self.pool = pool
+        self.after = after  # a state at the target must also hold the load carried out
         self._next = 0
         self.setThreshold(threshold)
 
@@ -171,4 +206,8 @@ class WaypointGoal(ob.GoalSampleableRegion):
 
     def distanceGoal(self, state) -> float:
         v = self.smap.vector(state)
-        return float(np.linalg.norm(v[: self.smap.n_pose] - self.target))
+        d = float(np.linalg.norm(v[: self.smap.n_pose] - self.target))
+        if d <= self.getThreshold() and self.after is not None \
+                and not self.after(self.smap.vector_to_config(v)):
+            return 1.0  # at the pose, but its layout cannot hold the load carried out: not a goal
+        return d

@@ -274,8 +274,10 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
     verdict = checker.explain(smap.vector_to_config(start_v))
     if not verdict.valid:
         return failed(f"segment to {problem.waypoint_label}: start configuration is invalid ({verdict.reason}: {verdict.detail})")
+    payloads = problem.goal_payloads
+    after = None if len(payloads) == 1 else ValidityChecker(sc, payloads[1], problem.margin_min, world=checker.world)
     try:
-        pool = goal_vectors(problem, smap, checker, rng)
+        pool = goal_vectors(problem, smap, checker, rng, after=after)
     except NoValidLayout as exc:
         return failed(str(exc))
     t_goal = _time.perf_counter() - t_start
@@ -310,7 +312,7 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
         goal.setState(gs)
         goal.setThreshold(1e-9)
     else:
-        goal = WaypointGoal(si, smap, problem.goal.platform, pool)
+        goal = WaypointGoal(si, smap, problem.goal.platform, pool, after=after)
     ss.setGoal(goal)
     pl = planner_class(planner_name)(si)
     if range_ is not None and hasattr(pl, "setRange"):
@@ -361,6 +363,10 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
         bad = path_is_valid(checker, raw_cfgs)
         if bad:
             return failed(f"segment to {problem.waypoint_label}: returned path fails re-check: {bad}", **stats)
+    if after is not None and not after(cfgs[-1]):
+        v = after.explain(cfgs[-1])
+        return failed(f"segment to {problem.waypoint_label}: the end layout does not hold the {after.payload:g} kg "
+                      f"carried out of it ({v.reason}: {v.detail})", **stats)
     try:
         for o, name in zip(objs, [objective] if len(objs) == 1 else ["length", "margin", "both"]):
             stats[f"cost_{name}"] = float(path.cost(o).value()) if vectors is not raw else None
