@@ -10,14 +10,29 @@ progress line, and the process ends with a summary. Loads from the cache are sil
 The estimates are the cold times measured by ``scripts/bench_first_run.py`` on a 2-core
 machine (results/first_run/); the CLI passes the command's own. ``MCDPR_COMPILE_NOTICE=0``
 silences the notices (the test suite sets it: its tests compare stderr).
+
+numba compiles one kernel at a time (a process-wide lock). On a cold cache the OMPL
+planner therefore starts :func:`compile_margin_in_background` first: a second process
+compiles the single-configuration capacity-margin kernel (the largest one, about a quarter
+of a cold ``mcdpr plan``) into the shared on-disk cache while this process compiles the
+statics and collision kernels, then loads it from the cache (:func:`wait_for`). Any
+failure of the helper only means this process compiles the kernel itself.
+``MCDPR_PARALLEL_COMPILE=0`` turns it off.
+
+numba's cache is keyed by each function's own source file: a cached caller is not
+recompiled when only a callee's file changed. A developer who edits a kernel should clear
+the cache (``find planner -name '*.nb[ic]' -delete``) before measuring; installed releases
+rewrite every file, which invalidates every entry.
 """
 
 from __future__ import annotations
 
 import atexit
 import os
+import subprocess
 import sys
 import time
+from pathlib import Path
 from typing import TextIO
 
 #: first-run time [s] per CLI command measured by scripts/bench_first_run.py (rounded up:
@@ -102,3 +117,61 @@ def announce_compiles(command: str | None = None, stream: TextIO | None = None) 
     atexit.register(ann.summary)
     _installed.append(ann)
     return ann
+
+
+def _in_cache(dispatcher) -> bool:
+    """Whether numba's on-disk cache holds an index for ``dispatcher`` (any signature)."""
+    try:
+        return os.path.exists(dispatcher._cache._cache_file._index_path)
+    except AttributeError:  # another numba's internals: act as if cached (compile here)
+        return True
+
+
+def compile_margin_in_background() -> subprocess.Popen | None:
+    """Start a process that compiles the zonotope-path single-configuration margin kernel
+    into numba's cache, when the cache lacks it; None otherwise. It is started before the
+    robot's evaluator is built (that compiles kernels of its own): for a robot off the
+    zonotope path the helper's work is unused, and done once per machine."""
+    if os.environ.get("MCDPR_PARALLEL_COMPILE", "1") == "0":
+        return None
+    from planner.wrench import fast_margin
+
+    if _in_cache(fast_margin._zono_single):
+        return None
+    root = str(Path(__file__).resolve().parents[1])  # the directory holding this package
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([root, *filter(None, [os.environ.get("PYTHONPATH")])]),
+           "MCDPR_COMPILE_NOTICE": "0"}
+    try:
+        proc = subprocess.Popen([sys.executable, "-m", "planner.kernels", "margin"], env=env,
+                                stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    except OSError:
+        return None
+    if _installed:
+        _installed[0]._say("  compiling the capacity-margin kernel in a second process meanwhile")
+    return proc
+
+
+def wait_for(proc: subprocess.Popen | None, timeout: float = 300.0) -> bool:
+    """Wait for a :func:`compile_margin_in_background` process; True when it succeeded."""
+    if proc is None:
+        return False
+    try:
+        return proc.wait(timeout=timeout) == 0
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        return False
+
+
+def _compile_margin() -> None:
+    """The helper's work: the zonotope-path kernel, for any zonotope-path robot (the
+    compiled code depends on the argument types only, the same for every such robot)."""
+    from planner.model.loader import load_robot
+    from planner.wrench.fast_margin import MarginEvaluator
+
+    MarginEvaluator(load_robot("mopick")).warm_up(batch=False)
+
+
+if __name__ == "__main__":
+    if sys.argv[1:] != ["margin"]:
+        raise SystemExit("usage: python -m planner.kernels margin")
+    _compile_margin()

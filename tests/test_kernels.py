@@ -53,3 +53,28 @@ def test_silenced_by_the_environment():
     r = subprocess.run([sys.executable, "-c", code], env={"MCDPR_COMPILE_NOTICE": "0", "PATH": "/usr/bin"},
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 0 and r.stdout.strip() == "None", r.stderr
+
+
+def test_no_background_compile_when_cached_or_disabled(monkeypatch):
+    from planner.kernels import compile_margin_in_background, wait_for
+    from planner.model.loader import load_robot
+    from planner.wrench.fast_margin import evaluator
+
+    evaluator(load_robot("mopick")).warm_up(batch=False)  # compiled or loaded: in numba's cache now
+    assert compile_margin_in_background() is None
+    monkeypatch.setattr("planner.kernels._in_cache", lambda d: False)
+    monkeypatch.setenv("MCDPR_PARALLEL_COMPILE", "0")
+    assert compile_margin_in_background() is None
+    assert wait_for(None) is False
+
+
+def test_background_compile_helper_runs(tmp_path):
+    """The helper process itself (python -m planner.kernels margin) compiles into the cache
+    it is given and exits 0."""
+    import os
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    r = subprocess.run([sys.executable, "-m", "planner.kernels", "margin"], env=env, capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert any(p.suffix == ".nbi" and "_zono_single" in p.name for p in tmp_path.rglob("*")), list(tmp_path.rglob("*"))

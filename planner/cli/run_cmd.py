@@ -23,7 +23,7 @@ def run(args) -> int:
     from pathlib import Path
 
     from planner.jobs.loader import JOBS_DIR, load_job
-    from planner.jobs.runner import job_files, output_dir, run_job
+    from planner.jobs.runner import check_tasks, job_files, output_dir, run_job
 
     target = Path(args.job)
     local = target.is_file() or (target.is_dir() and bool(job_files(target)))
@@ -33,6 +33,8 @@ def run(args) -> int:
     if target.is_dir() and not files:
         raise InputError(str(target), "", "no *.toml job files in this directory")
     jobs = [load_job(f) for f in files]  # every file validated before anything runs
+    for job in jobs:
+        check_tasks(job)  # and every task's pose (off the floor, out of reach, inside an obstacle)
     outs = [None if args.out is None else (Path(args.out) / job.name if len(jobs) > 1 else Path(args.out))
             for job in jobs]
     seen: dict[Path, str] = {}

@@ -25,6 +25,7 @@ from typing import Callable
 import numpy as np
 
 from planner.atomic import write_text_atomic
+from planner.errors import InputError
 from planner.jobs.model import Job, Task
 from planner.model.robot import frozen_array
 from planner.scenario.model import Scenario, Waypoint
@@ -98,6 +99,20 @@ def time_and_export(scenario: Scenario, path, method: str, out_dir: FsPath, rate
             "acceleration_use": rep.timing.acceleration.ratio}
 
 
+def check_tasks(job: Job) -> None:
+    """Refuse, before any planning, a job with a task whose platform pose no base layout can
+    serve (off the floor, outside the cables' reach, inside an obstacle): an
+    :class:`InputError` naming the job file, the task and why."""
+    from planner.planning.waypoint_checks import check_waypoints
+
+    for task in job.tasks:
+        try:
+            check_waypoints(task_scenario(job.scenario, task, job.scenario.start, 0.0))
+        except InputError as exc:
+            problem = exc.problem.replace("way-point 1", "its platform pose", 1)
+            raise InputError(job.source, f"tasks[{task.index}]", f"{task.label}: {problem}") from None
+
+
 #: where a job writes when neither --out nor its export.dir says (untracked: in .gitignore)
 DEFAULT_RUNS_DIR = FsPath("runs")
 
@@ -112,6 +127,7 @@ def run_job(job: Job, out: str | os.PathLike | None = None, progress: Callable[[
     from planner.planning.multi_segment import plan_scenario
 
     say = progress or (lambda msg: print(msg, file=sys.stderr, flush=True))
+    check_tasks(job)  # before anything is planned or written
     out_dir = output_dir(job, out)
     out_dir.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()

@@ -21,6 +21,7 @@ import time
 from planner.planning.ompl_planner import plan
 from planner.planning.path import Path, concatenate
 from planner.planning.problem import PlanningProblem
+from planner.planning.waypoint_checks import check_waypoints
 from planner.scenario.model import Scenario
 
 
@@ -57,6 +58,7 @@ def plan_scenario(scenario: Scenario, planner_name: str = "RRTConnect", time_per
     import numpy as np
 
     check_planner_name(planner_name)
+    check_waypoints(scenario)  # unreachable way-points are refused before any planning
     if seed is None:
         seed = int(np.random.SeedSequence().entropy % (2 ** 31 - 1)) + 1
     if planner_name in SCENARIO_PLANNERS:

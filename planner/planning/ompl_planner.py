@@ -34,12 +34,14 @@ from ompl import geometric as og
 from ompl import util as ou
 
 from planner.errors import InputError
+from planner.kernels import compile_margin_in_background, wait_for
 from planner.planning.compiled_check import CompiledCheck
 from planner.planning.goals import NoValidLayout, WaypointGoal, goal_vectors
 from planner.planning.path import Path, PathState
 from planner.planning.problem import PlanningProblem
 from planner.planning.state_space import StateSpaceMap
-from planner.planning.validity import ValidityChecker
+from planner.planning.validity import ValidityChecker, warm_config_parts
+from planner.wrench.capacity_margin import capacity_margin
 
 PLANNERS = ("PRM", "PRMstar", "RRT", "RRTConnect", "RRTstar", "InformedRRTstar", "SORRTstar", "AORRTC", "BITstar",
             "FMT", "BFMT", "KPIECE1", "BKPIECE1", "LBKPIECE1")
@@ -190,8 +192,6 @@ def make_objective(kind: str, si, smap, checker, mu_ref: float):
 
 
 def _binding(robot, checker: ValidityChecker, cfg) -> tuple[float, str]:
-    from planner.wrench.capacity_margin import capacity_margin
-
     mu = checker.margin(cfg)
     try:
         res = capacity_margin(robot, cfg, checker.rws(cfg))
@@ -200,13 +200,21 @@ def _binding(robot, checker: ValidityChecker, cfg) -> tuple[float, str]:
         return mu, f"? ({type(exc).__name__})"
 
 
-def warm_up(smap: StateSpaceMap, checker: ValidityChecker, compiled: CompiledCheck) -> None:
+def warm_up(smap: StateSpaceMap, checker: ValidityChecker, compiled: CompiledCheck, helper=None) -> None:
     """Run every compiled kernel of the checks once (at the start configuration), so the
-    first run in a process compiles or loads them before the planning clock starts."""
+    first run in a process compiles or loads them before the planning clock starts.
+    ``helper``: a :func:`~planner.kernels.compile_margin_in_background` process compiling
+    the margin kernel meanwhile (None: none runs)."""
     checks = checker.checks
     v = smap.config_to_vector(smap.start, check=False)
-    compiled.vector(v)
     c = smap.vector_to_config(v)
+    if helper is not None:
+        # on a cold cache: what needs no margin kernel first, while the helper compiles it
+        capacity_margin(checker.robot, c, checker.rws(c))
+        checker.world.check(c)
+        warm_config_parts(np.array(c.platform, dtype=float), np.array(c.bases, dtype=float), checker.kernel_args)
+        wait_for(helper)
+    compiled.vector(v)
     checker.motion(c, c)
     checker.margin(c)
     _binding(checker.robot, checker, c)
@@ -252,12 +260,14 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
     seed_ompl(seed + 7919 * problem.segment)
     rng = np.random.default_rng([seed, problem.segment])
 
+    # on a cold cache, a second process starts compiling the margin kernel at once
+    helper = compile_margin_in_background()
     smap = StateSpaceMap(sc, start=problem.start, hold_symmetric_yaw=hold_symmetric_yaw, flat=flat,
                          relative=relative)
     check_supported(planner_name, smap)
     checker = checker or ValidityChecker(sc, problem.payload, problem.margin_min)
     compiled = CompiledCheck(smap, checker)
-    warm_up(smap, checker, compiled)
+    warm_up(smap, checker, compiled, helper)
     # the planning clock starts here: compiling (or loading) the kernels is a one-time
     # cost of the process, not planning, and must not eat the time budget
     t_start = _time.perf_counter()

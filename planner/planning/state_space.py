@@ -146,6 +146,18 @@ def bases_of_vector(v, relative, ix, iy, kinds, offs, yaws, origins, dirs, fixed
             out[j, 2] = fixed_bases[j, 2]
 
 
+def platform_bounds(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
+    """Planning bounds (low, high) (n_pose,) of the platform pose: x and y on the floor, z
+    between the floor and the highest cable exit, angles in [-pi, pi]."""
+    floor = np.asarray(scenario.floor, dtype=float)
+    zmax = max(float(c.exit[2]) for c in scenario.robot.cables)
+    lo = {"x": floor[0, 0], "y": floor[0, 1], "z": 0.0}
+    hi = {"x": floor[1, 0], "y": floor[1, 1], "z": zmax}
+    coords = scenario.robot.platform.model.pose_coords
+    return (np.array([lo.get(c, -np.pi) for c in coords], dtype=float),
+            np.array([hi.get(c, np.pi) for c in coords], dtype=float))
+
+
 class StateSpaceMap:
     """The OMPL space for ``scenario.robot`` and fast conversions.
 
@@ -163,18 +175,7 @@ class StateSpaceMap:
         floor = np.asarray(scenario.floor, dtype=float)
         coords = robot.platform.model.pose_coords
         self.n_pose = len(coords)
-        zmax = max(float(c.exit[2]) for c in robot.cables)
-        plo, phi = [], []
-        for name in coords:
-            if name == "x":
-                plo.append(floor[0, 0]); phi.append(floor[1, 0])
-            elif name == "y":
-                plo.append(floor[0, 1]); phi.append(floor[1, 1])
-            elif name == "z":
-                plo.append(0.0); phi.append(zmax)
-            else:
-                plo.append(-np.pi); phi.append(np.pi)
-        self.platform_low, self.platform_high = np.array(plo), np.array(phi)
+        self.platform_low, self.platform_high = platform_bounds(scenario)
         self.relative = relative and "x" in coords and "y" in coords
         self._ix = coords.index("x") if "x" in coords else None
         self._iy = coords.index("y") if "y" in coords else None

@@ -68,6 +68,18 @@ def classify_config(pose, bases, model_code, cable_base, exit_local, anchor_loca
     return VALID if st == 0 else ASK_FCL
 
 
+def warm_config_parts(pose: np.ndarray, bases: np.ndarray, args: tuple) -> None:
+    """Compile (or load) the geometry and collision kernels :func:`classify_config` calls,
+    with the argument types it passes them (``pose`` (n_pose,), ``bases`` (p, 3) writeable
+    float64; ``args`` :attr:`ValidityChecker.kernel_args`), without the margin kernel: the
+    warm-up runs this while a second process compiles that one (:mod:`planner.kernels`)."""
+    (model_code, cable_base, exit_local, anchor_local, _lmin, _lmax, _zono, _wrench_rows, _cab, _rowtab,
+     _row_cnt, _subsets, _rws, _facets_only, _margin_min, *collision) = args
+    a, b, L, u = cable_geometry_of(model_code, cable_base, exit_local, anchor_local, pose, bases)
+    pos, _ = platform_frame(model_code, pose)
+    may_collide_at(a, b, L, u, pos, bases, cable_base, *collision)
+
+
 @njit(cache=True)
 def classify_configs(poses, bases, model_code, cable_base, exit_local, anchor_local, lmin, lmax,
                      zono, wrench_rows, cab, rowtab, row_cnt, subsets, rws, facets_only, margin_min,
@@ -169,8 +181,10 @@ class ValidityChecker:
 
     def __call__(self, config: Configuration) -> bool:
         self.checks += 1
-        pose = np.ascontiguousarray(config.platform, dtype=float)
-        bases = np.ascontiguousarray(config.bases, dtype=float)
+        # writeable copies: a Configuration's read-only arrays would compile a second
+        # specialisation of the kernel (numba types read-only arrays apart)
+        pose = np.array(config.platform, dtype=np.float64)
+        bases = np.array(config.bases, dtype=np.float64)
         return self.resolve(classify_config(pose, bases, *self.kernel_args), config)
 
     def explain(self, config: Configuration) -> Verdict:

@@ -1333,15 +1333,17 @@ class MarginEvaluator:
             return FastBinding(mu, e, vert, idx)
         return mu
 
-    def warm_up(self) -> None:
-        """Compile (or load from numba's cache) the kernels of this evaluator's path."""
+    def warm_up(self, batch: bool = True) -> None:
+        """Compile (or load from numba's cache) the kernels of this evaluator's path: the
+        single-configuration one and, with ``batch``, the batched one."""
         pose = np.zeros(self.n_pose)
         pose[min(2, self.n_pose - 1)] = 0.5
         bases = np.zeros((self.p, 3))
         bases[:, 0] = np.arange(self.p)
         rws = np.zeros((1, self.n))
         self(pose, bases, rws)
-        self.batch(pose[None], bases, rws)
+        if batch:
+            self.batch(pose[None], bases, rws)
 
 
 _CACHE: dict[tuple[int, bool, bool], tuple[weakref.ref, MarginEvaluator]] = {}

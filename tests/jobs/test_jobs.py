@@ -60,13 +60,15 @@ def test_task_scenario_carries_the_load():
 
 def test_unreachable_task_is_reported_and_the_others_exported(tmp_path):
     raw = _job(tasks=[{"kind": "pick", "station": "A", "payload": 0.2},
-                      {"kind": "move", "platform": [1.0, 0.0, 3.0]},  # above the 1.2 m cable exits: unreachable
+                      # just below the 1.2 m cable exits: on the floor and in reach, but no
+                      # layout has margin there (found by the planner's layout search)
+                      {"kind": "move", "platform": [1.0, 2.0, 1.19]},
                       {"kind": "place", "station": "B"}])
     job = job_from_dict(raw, source="job.toml")
     rep = run_job(job, tmp_path, progress=lambda msg: None)
     status = [t.status for t in rep.tasks]
     assert status == ["done", "unplanned", "done"], [(t.status, t.reason) for t in rep.tasks]
-    assert "way-point" in rep.tasks[1].reason
+    assert "no valid base layout" in rep.tasks[1].reason and "margin" in rep.tasks[1].reason
     for k in (1, 3):
         d = tmp_path / f"task_{k:02d}"
         assert (d / "path.json").exists()
@@ -80,6 +82,15 @@ def test_unreachable_task_is_reported_and_the_others_exported(tmp_path):
     assert [t["status"] for t in report["tasks"]] == status and not report["ok"]
     assert (tmp_path / "report.md").read_text().count("| task 1: ") == 1
     assert (tmp_path / "report.md").read_text().count("unplanned: ") == 1
+
+
+def test_task_no_layout_can_serve_is_refused_before_planning(tmp_path):
+    raw = _job(tasks=[{"kind": "pick", "station": "A", "payload": 0.2},
+                      {"kind": "move", "platform": [1.0, 0.0, 3.0]}])  # above the 1.2 m cable exits
+    job = job_from_dict(raw, source="job.toml")
+    with pytest.raises(InputError, match=r"tasks\[1\]: task 2: move .* above the highest cable exit"):
+        run_job(job, tmp_path / "out", progress=lambda msg: None)
+    assert not (tmp_path / "out").exists()
 
 
 def test_cli_runs_a_job_file_into_its_export_dir(tmp_path, capsys):

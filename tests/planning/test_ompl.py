@@ -106,9 +106,12 @@ def test_waypoint_inside_an_obstacle_has_no_valid_layout(mopick):
 
 def test_waypoint_far_from_the_floor_is_unreachable(mopick):
     sc = _with_waypoint(mopick, [17.5, 2.0, 0.5])  # 10 m beyond the floor's edge
-    p = plan_scenario(sc, "RRTConnect", 5.0, seed=1)
-    assert not p.ok and p.extra["failed_segment"] == 0
-    assert "way-point 1 is unreachable" in p.reason and "outside" in p.reason
+    # refused before any planning (planner.planning.waypoint_checks) ...
+    with pytest.raises(InputError, match="way-point 1 is unreachable: x = 17.5 m lies off the floor"):
+        plan_scenario(sc, "RRTConnect", 5.0, seed=1)
+    # ... and a segment planned on its own still says why it fails
+    p = plan(PlanningProblem.of(sc, 0), "RRTConnect", 5.0, seed=1)
+    assert not p.ok and "way-point 1 is unreachable" in p.reason and "outside" in p.reason
 
 
 def test_waypoint_beyond_cable_reach(mopick):
