@@ -36,8 +36,8 @@ from pathlib import Path
 from typing import TextIO
 
 #: first-run time [s] per CLI command measured by scripts/bench_first_run.py (rounded up:
-#: plan mopick_experiment 25.8 s, tda mopick 10.8 s, run warehouse_shift 63.2 s)
-FIRST_RUN_SECONDS = {"plan": 30, "tda": 12, "run": 65}
+#: plan mopick_experiment 21.0 s, tda mopick 12.1 s, run warehouse_shift 52.6 s)
+FIRST_RUN_SECONDS = {"plan": 25, "tda": 15, "run": 55}
 #: commands not measured there (they compile the statics, TDA and export kernels as run does)
 DEFAULT_SECONDS = 45
 
@@ -127,13 +127,20 @@ def _in_cache(dispatcher) -> bool:
         return True
 
 
+_helper: list[subprocess.Popen] = []  # at most one helper per process
+
+
 def compile_margin_in_background() -> subprocess.Popen | None:
     """Start a process that compiles the zonotope-path single-configuration margin kernel
-    into numba's cache, when the cache lacks it; None otherwise. It is started before the
-    robot's evaluator is built (that compiles kernels of its own): for a robot off the
-    zonotope path the helper's work is unused, and done once per machine."""
+    into numba's cache, when the cache lacks it; None otherwise. A helper this process
+    started already and still running is returned again (callers wait for it), not a
+    second one. It is started before the robot's evaluator is built (that compiles kernels
+    of its own): for a robot off the zonotope path the helper's work is unused, and done
+    once per machine."""
     if os.environ.get("MCDPR_PARALLEL_COMPILE", "1") == "0":
         return None
+    if _helper:
+        return _helper[0] if _helper[0].poll() is None else None
     from planner.wrench import fast_margin
 
     if _in_cache(fast_margin._zono_single):
@@ -146,6 +153,7 @@ def compile_margin_in_background() -> subprocess.Popen | None:
                                 stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     except OSError:
         return None
+    _helper.append(proc)
     if _installed:
         _installed[0]._say("  compiling the capacity-margin kernel in a second process meanwhile")
     return proc
