@@ -96,6 +96,7 @@ from planner.collision.floor_plan import free_space
 from planner.errors import InputError
 from planner.model.config import Configuration
 from planner.planning.path import Path, PathState
+from planner.planning.problem import PlanningProblem
 from planner.planning.smoothing import DEFAULT_LEVELS, sample_count, smooth_until_valid
 from planner.planning.validity import ValidityChecker
 from planner.scenario.model import Scenario
@@ -222,10 +223,12 @@ def _body_radius(base) -> float:
 
 
 class _Margins:
-    """Exact capacity margins of batches of configurations with the checker's RWS."""
+    """Exact capacity margins of batches of configurations with the checker's RWS; with
+    ``also`` (the checker of a second payload: the one carried out of a way-point where
+    the load changes) the smaller of the two margins."""
 
-    def __init__(self, checker: ValidityChecker):
-        self.checker = checker
+    def __init__(self, checker: ValidityChecker, also: ValidityChecker | None = None):
+        self.checkers = (checker,) if also is None else (checker, also)
         self.ev = checker.margin_eval
         self.constant = not np.any(checker.robot.platform.com)
         self.evaluations = 0
@@ -233,11 +236,16 @@ class _Margins:
     def __call__(self, poses: np.ndarray, bases: np.ndarray) -> np.ndarray:
         poses = np.ascontiguousarray(poses, dtype=float)
         bases = np.ascontiguousarray(bases, dtype=float)
-        self.evaluations += len(poses)
-        if self.constant:
-            rws = self.checker.rws(Configuration(poses[0], bases[0]))
-            return np.asarray(self.ev.batch(poses, bases, rws), dtype=float)
-        return np.array([self.checker.margin(Configuration(p, b)) for p, b in zip(poses, bases)])
+        self.evaluations += len(poses) * len(self.checkers)
+        out = None
+        for chk in self.checkers:
+            if self.constant:
+                rws = chk.rws(Configuration(poses[0], bases[0]))
+                mu = np.asarray(self.ev.batch(poses, bases, rws), dtype=float)
+            else:
+                mu = np.array([chk.margin(Configuration(p, b)) for p, b in zip(poses, bases)])
+            out = mu if out is None else np.minimum(out, mu)
+        return out
 
 
 #: extra inflation [m] of the free floor's obstacles (beyond the collision checker's):
@@ -803,8 +811,13 @@ class SegmentResult:
 
 def plan_segment(scenario: Scenario, k: int, start: Configuration, checker: ValidityChecker,
                  opts: IterativeOptions, floor: _Floor | None = None, deadline: float = math.inf,
-                 hit_filter: _HitFilter | None = None) -> SegmentResult:
-    """Plan segment ``k`` (to way-point k, 0-based) from ``start`` with Algorithms 1 and 2."""
+                 hit_filter: _HitFilter | None = None, after: ValidityChecker | None = None) -> SegmentResult:
+    """Plan segment ``k`` (to way-point k, 0-based) from ``start`` with Algorithms 1 and 2.
+    ``after``: the checker of the payload carried out of the way-point where it changes
+    (a pick or a place): the final layout must hold both. When the thesis' base search (one
+    payload) ends at a layout that does not hold the load carried out, it is run again on
+    the smaller of the two margins (a departure from the thesis, whose Algorithm 1 sees one
+    payload; recorded as ``both_payloads_search`` in the segment's statistics)."""
     t0 = _time.perf_counter()
     robot = scenario.robot
     wp = scenario.waypoints[k]
@@ -836,8 +849,16 @@ def plan_segment(scenario: Scenario, k: int, start: Configuration, checker: Vali
         layouts = straight_layouts(start_bases, goal_b, opts.step)
         search = BaseSearch(layouts, np.full(len(layouts), np.nan), "pinned layout", {"iterations": len(layouts) - 1})
     else:
-        search = base_search(checker, floor, margins, target, start_bases, opts, deadline,
-                             hit_filter if opts.cable_clearance else None)
+        hf = hit_filter if opts.cable_clearance else None
+        search = base_search(checker, floor, margins, target, start_bases, opts, deadline, hf)
+        if after is not None and not search.stop.startswith("time limit") \
+                and not after(Configuration(target, search.layouts[-1])):
+            # the thesis' search (one payload) ended at a layout that cannot hold the load
+            # carried out: search again for the larger of the two payloads' smaller margin
+            both = _Margins(checker, after)
+            search = base_search(checker, floor, both, target, start_bases, opts, deadline, hf)
+            margins.evaluations += both.evaluations
+            stats["both_payloads_search"] = True
         layouts = search.layouts
     stats.update(search.stats)
     stats["stop"] = search.stop
@@ -847,6 +868,12 @@ def plan_segment(scenario: Scenario, k: int, start: Configuration, checker: Vali
         return done(False, f"{label}: time limit reached in the base search ({len(layouts) - 1} iterations)")
     final = Configuration(target, layouts[-1])
     v = checker.explain(final)
+    if v.valid and after is not None:
+        v = after.explain(final)
+        if not v.valid:
+            return done(False, f"{label}: no valid layout: the base search ended ({search.stop}) at a layout that "
+                               f"holds the {checker.payload:g} kg carried in but not the {after.payload:g} kg "
+                               f"carried out ({v.reason}: {v.detail}); try a lighter payload or a lower margin_min")
     if not v.valid:
         it = len(layouts) - 1
         cause = search.stop
@@ -974,7 +1001,9 @@ def plan_iterative(scenario: Scenario, seed: int | None = None, time_limit: floa
 
     for k in range(n):
         checker = checkers[k] = ValidityChecker(scenario, payloads[k])
-        res = plan_segment(scenario, k, start, checker, opts, floor, deadline, hit_filter)
+        goal_payloads = PlanningProblem.of(scenario, k, start, payload=payloads[k]).goal_payloads
+        after = None if len(goal_payloads) == 1 else ValidityChecker(scenario, goal_payloads[1], world=checker.world)
+        res = plan_segment(scenario, k, start, checker, opts, floor, deadline, hit_filter, after)
         seg_stats.append(res.stats)
         if not res.ok:
             return finish("failed", f"segment {k + 1} of {n}: {res.reason}", failed_segment=k)

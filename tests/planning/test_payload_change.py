@@ -49,8 +49,8 @@ def test_the_first_candidate_layout_holds_only_the_empty_platform():
     assert ValidityChecker(sc, 0.0)(cfg) and not ValidityChecker(sc, 1.0)(cfg)
 
 
-@pytest.mark.parametrize("planner_name", ["RRTConnect", "RRTstar"])
-def test_ompl_way_points_hold_both_payloads(planner_name):
+@pytest.mark.parametrize("planner_name", ["RRTConnect", "RRTstar", "iterative"])
+def test_way_points_hold_both_payloads(planner_name):
     sc = scenario(1.0)
     path = plan_scenario(sc, planner_name, 5.0, 1)
     assert path.status == "exact", path.reason
