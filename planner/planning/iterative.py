@@ -1002,7 +1002,7 @@ def plan_iterative(scenario: Scenario, seed: int | None = None, time_limit: floa
     for k in range(n):
         checker = checkers[k] = ValidityChecker(scenario, payloads[k])
         goal_payloads = PlanningProblem.of(scenario, k, start, payload=payloads[k]).goal_payloads
-        after = None if len(goal_payloads) == 1 else ValidityChecker(scenario, goal_payloads[1], world=checker.world)
+        after = None if len(goal_payloads) == 1 else checker.with_payload(goal_payloads[1])
         res = plan_segment(scenario, k, start, checker, opts, floor, deadline, hit_filter, after)
         seg_stats.append(res.stats)
         if not res.ok:

@@ -25,6 +25,7 @@
 
 from __future__ import annotations
 
+import subprocess
 import threading
 import time as _time
 
@@ -200,7 +201,8 @@ def _binding(robot, checker: ValidityChecker, cfg) -> tuple[float, str]:
         return mu, f"? ({type(exc).__name__})"
 
 
-def warm_up(smap: StateSpaceMap, checker: ValidityChecker, compiled: CompiledCheck, helper=None) -> None:
+def warm_up(smap: StateSpaceMap, checker: ValidityChecker, compiled: CompiledCheck,
+            helper: subprocess.Popen | None = None) -> None:
     """Run every compiled kernel of the checks once (at the start configuration), so the
     first run in a process compiles or loads them before the planning clock starts.
     ``helper``: a :func:`~planner.kernels.compile_margin_in_background` process compiling
@@ -285,7 +287,7 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
     if not verdict.valid:
         return failed(f"segment to {problem.waypoint_label}: start configuration is invalid ({verdict.reason}: {verdict.detail})")
     payloads = problem.goal_payloads
-    after = None if len(payloads) == 1 else ValidityChecker(sc, payloads[1], problem.margin_min, world=checker.world)
+    after = None if len(payloads) == 1 else checker.with_payload(payloads[1])
     try:
         pool = goal_vectors(problem, smap, checker, rng, after=after)
     except NoValidLayout as exc:

@@ -179,6 +179,11 @@ class ValidityChecker:
     def margin(self, config: Configuration) -> float:
         return float(self.margin_eval(config.platform, config.bases, self.rws(config)))
 
+    def with_payload(self, payload: float) -> "ValidityChecker":
+        """The same checks (scenario, margin_min, collision world) for another payload [kg],
+        e.g. the one carried out of a way-point where the load changes."""
+        return ValidityChecker(self.scenario, payload, self.margin_min, world=self.world)
+
     def __call__(self, config: Configuration) -> bool:
         self.checks += 1
         # writeable copies: a Configuration's read-only arrays would compile a second

@@ -46,8 +46,8 @@ def platform_frame(model_code: int, pose: np.ndarray):
         R[2, 0] = -s
         R[2, 2] = c
     else:
-        # element by element: a slice assignment compiles numba's shape-mismatch error path
-        # (string formatting), seconds on the first run of every machine
+        # element by element: a slice assignment also compiles numba's shape-mismatch error
+        # path (a small part of a machine's first run; the rest of the kernel dominates)
         pos[0] = pose[0]
         pos[1] = pose[1]
         pos[2] = pose[2]

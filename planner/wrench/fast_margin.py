@@ -549,8 +549,8 @@ def _zono_single(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subs
     n = wrench_rows.shape[0]
     m = cab.shape[0]
     p = bases.shape[0]
-    # batch-of-one views (no copies; a row assignment would compile numba's shape-mismatch
-    # error path, seconds on a machine's first run)
+    # batch-of-one views: no copies, and no row assignment (whose shape-mismatch error path
+    # numba would compile too)
     P1 = pose.reshape((1, pose.shape[0]))
     B1 = bases.reshape((1, p, 3))
     R1 = rws.reshape((1, rws.shape[0], rws.shape[1]))
