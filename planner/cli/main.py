@@ -35,15 +35,15 @@ class OneLineParser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from planner.cli import (bench_cmd, margin_cmd, plan_cmd, redundancy_cmd, run_cmd, study_cmd, tda_cmd, time_cmd,
-                             verify_cmd)
+    from planner.cli import (bench_cmd, margin_cmd, plan_cmd, redundancy_cmd, run_cmd, scenario_cmd, study_cmd, tda_cmd,
+                             time_cmd, verify_cmd)
 
     from planner import __version__
 
     parser = OneLineParser(prog="mcdpr", description="Planning and analysis of Mobile Cable-Driven Parallel Robots.")
     parser.add_argument("--version", action="version", version=f"mcdpr {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
-    for mod in (tda_cmd, margin_cmd, study_cmd, plan_cmd, time_cmd, verify_cmd, run_cmd, bench_cmd, redundancy_cmd):
+    for mod in (tda_cmd, margin_cmd, study_cmd, plan_cmd, time_cmd, verify_cmd, run_cmd, bench_cmd, redundancy_cmd, scenario_cmd):
         mod.register(sub)
     return parser
 
