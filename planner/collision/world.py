@@ -284,6 +284,21 @@ class CollisionWorld:
                 return found[:1]
         return found
 
+    def obstacle_distance(self, config: Configuration) -> float:
+        """Least distance [m] between the robot (bases, platform, cables) and the obstacles
+        at ``config`` (FCL's distance query; obstacles as inflated by the clearance, so a world
+        built with clearance 0 gives the real clearance); 0 where they touch, inf without
+        obstacles."""
+        if not self._env_objects:
+            return float("inf")
+        self._place(config)
+        best = float("inf")
+        for mgr in (self.bodies, self.cables):
+            data = fcl.DistanceData()
+            mgr.distance(self.env, data, fcl.defaultDistanceCallback)
+            best = min(best, float(data.result.min_distance))
+        return max(best, 0.0)
+
     def check(self, config: Configuration) -> Contact | None:
         """The first contact at ``config``, or None when it is collision-free.
 

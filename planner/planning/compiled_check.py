@@ -38,7 +38,7 @@ def classify_vector(v, low, high, floor, relative, ix, iy, kinds, offs, yaws, or
     return classify_config(v[:n_pose], bases, model_code, cable_base, exit_local, anchor_local, lmin, lmax,
                            zono, wrench_rows, cab, rowtab, row_cnt, subsets, rws, facets_only, margin_min,
                            base_reach, base_height, base_exact, platform_reach, platform_exact, cable_r,
-                           exit_trim, anchor_trim, crossable, obstacles, shapes, d_min)
+                           exit_trim, anchor_trim, crossable, obstacles, shapes, d_min)[0]
 
 
 class CompiledCheck:

@@ -5,7 +5,9 @@ seeded by the planning seed), in this order: the way-point's pinned layout if it
 (and then only that); the start layout translated with the platform; Gaussian perturbations
 of it with growing spread; layouts sampled around the platform within cable reach (each
 base at its start bearing from the platform plus noise, at a radius in the reachable
-annulus). Up to ``pool_size`` valid layouts are kept, and ``sampleGoal`` cycles through
+annulus). A sampled base position off the floor is put back on it (clipped to the floor
+bounds less the base's body radius), so that way-points near a wall keep their candidates.
+Up to ``pool_size`` valid layouts are kept, and ``sampleGoal`` cycles through
 them. When none is found within ``attempts`` the way-point is reported as having no valid
 base layout, with the most common reason the samples failed.
 
@@ -98,6 +100,10 @@ def goal_vectors(problem: PlanningProblem, smap: StateSpaceMap, checker: Validit
     py = start_plat[iy] if iy is not None else 0.0
     bearings = {blk.index: np.arctan2(start_b[blk.index, 1] - py, start_b[blk.index, 0] - px) for blk in smap.blocks}
 
+    floor_lo, floor_hi = np.asarray(smap.floor[0], dtype=float), np.asarray(smap.floor[1], dtype=float)
+    body = [min(b.radius if b.radius is not None else float(np.max(np.linalg.norm(b.footprint, axis=1))),
+                0.5 * float(np.min(floor_hi - floor_lo))) for b in robot.bases]
+
     def candidate(k: int) -> np.ndarray:
         b = translated.copy()
         if k > 0:
@@ -121,6 +127,9 @@ def goal_vectors(problem: PlanningProblem, smap: StateSpaceMap, checker: Validit
                             b[j, 2] = rng.uniform(-np.pi, np.pi)
                     elif blk.kind == RAIL:
                         b[j, :2] = blk.origin + rng.uniform(blk.low[0], blk.high[0]) * blk.direction
+            for blk in smap.blocks:  # a base pushed off the floor is put back on its edge
+                if blk.kind in (SE2, XY):
+                    b[blk.index, :2] = np.clip(b[blk.index, :2], floor_lo + body[blk.index], floor_hi - body[blk.index])
         return smap.config_to_vector(Configuration(target, b), check=False)
 
     pool: list[np.ndarray] = []

@@ -956,15 +956,6 @@ def _wrap(a):
     return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
 
 
-def _binding(robot, checker: ValidityChecker, cfg: Configuration) -> str:
-    from planner.wrench.capacity_margin import capacity_margin
-
-    try:
-        return ", ".join(capacity_margin(robot, cfg, checker.rws(cfg)).binding)
-    except Exception as exc:  # noqa: BLE001 - naming must not lose the path
-        return f"? ({type(exc).__name__})"
-
-
 def plan_iterative(scenario: Scenario, seed: int | None = None, time_limit: float | None = None,
                    **options) -> Path:
     """Plan ``scenario`` way-point by way-point with the iterative planner (module
@@ -993,7 +984,7 @@ def plan_iterative(scenario: Scenario, seed: int | None = None, time_limit: floa
     def finish(status: str, reason: str = "", **extra) -> Path:
         if opts.binding:
             for s in states:
-                s.binding = _binding(robot, checkers[s.segment], s.config)
+                s.binding = checkers[s.segment].binding(s.config)
         total = {key: sum(st.get(key, 0) for st in seg_stats)
                  for key in ("iterations", "combinations", "validity_checks", "margin_evaluations", "step_reductions")}
         return Path(planning_time=_time.perf_counter() - t0, status=status, reason=reason, states=states,

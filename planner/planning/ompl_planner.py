@@ -192,15 +192,6 @@ def make_objective(kind: str, si, smap, checker, mu_ref: float):
     return multi, [length, margin, multi]
 
 
-def _binding(robot, checker: ValidityChecker, cfg) -> tuple[float, str]:
-    mu = checker.margin(cfg)
-    try:
-        res = capacity_margin(robot, cfg, checker.rws(cfg))
-        return mu, ", ".join(res.binding)
-    except Exception as exc:  # noqa: BLE001 - a naming failure must not lose the path
-        return mu, f"? ({type(exc).__name__})"
-
-
 def warm_up(smap: StateSpaceMap, checker: ValidityChecker, compiled: CompiledCheck,
             helper: subprocess.Popen | None = None) -> None:
     """Run every compiled kernel of the checks once (at the start configuration), so the
@@ -219,7 +210,7 @@ def warm_up(smap: StateSpaceMap, checker: ValidityChecker, compiled: CompiledChe
     compiled.vector(v)
     checker.motion(c, c)
     checker.margin(c)
-    _binding(checker.robot, checker, c)
+    checker.binding(c)
     checker.checks = checks
 
 
@@ -386,7 +377,7 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
         pass
     states = []
     for c in cfgs:
-        mu, binding = _binding(robot, checker, c)
+        mu, binding = checker.margin(c), checker.binding(c)
         states.append(PathState(np.asarray(c.platform), np.asarray(c.bases), mu, binding, problem.segment))
     stats["length"] = float(sum(np.linalg.norm(vectors[i + 1] - vectors[i]) for i in range(len(vectors) - 1)))
     return Path(planning_time=_time.perf_counter() - t_start, status="exact", reason="", states=states,

@@ -18,13 +18,12 @@ Layout (one block per moving part, in this order):
 Held yaw (decision): the yaw of a holonomic or diff-drive base is held at its start value
 when (a) every cable of the base exits on its yaw axis (exit x = y = 0 in the base frame)
 and (b) its collision body is a circle (``radius``), so that turning the base moves neither
-a cable nor the body. The capacity margin still depends slightly on yaw (the contact polygon
-and the friction pyramid turn with the base), but the checker evaluates the held yaw
-exactly, so every accepted state is truly valid; only a little freedom is given up. MoPICK
-(circular Turtlebots, exits on the axis, octagonal contacts) satisfies both. For a
-diff-drive base the planned path is geometric: the base follows it by turning on the spot
-and driving (the trajectory layer handles the non-holonomy). ``hold_symmetric_yaw=False``
-plans the yaw anyway.
+a cable nor the body. The capacity margin still depends on yaw (the contact polygon and the
+friction pyramid turn with the base): a state is checked at its held yaw, and an edge as it
+is driven, a diff-drive base turning to its heading, driving and turning back
+(:mod:`planner.planning.drive`), so every accepted edge is valid as the robot moves. MoPICK
+(circular Turtlebots, exits on the axis, octagonal contacts) satisfies both.
+``hold_symmetric_yaw=False`` plans the yaw anyway.
 
 Relative base coordinates (``relative=True``, the default, when the platform has x and y):
 the x, y of a holonomic or diff-drive base are stored as its offset from the platform's
@@ -52,7 +51,7 @@ from ompl import base as ob
 
 from planner.errors import InputError
 from planner.model.config import Configuration
-from planner.model.robot import Robot
+from planner.planning.drive import yaw_is_symmetric
 from planner.scenario.model import Scenario
 
 #: base block kinds
@@ -77,17 +76,6 @@ class BaseBlock:
     @property
     def size(self) -> int:
         return {SE2: 3, XY: 2, RAIL: 1, FIXED: 0}[self.kind]
-
-
-def yaw_is_symmetric(robot: Robot, j: int) -> bool:
-    """Whether turning base ``j`` moves neither a cable exit nor its collision body."""
-    b = robot.bases[j]
-    if b.radius is None or b.footprint is not None:
-        return False
-    for c in robot.cables:
-        if c.base == j and np.hypot(c.exit[0], c.exit[1]) > 1e-12:
-            return False
-    return True
 
 
 def _rail_bounds(origin, direction, floor) -> tuple[float, float]:

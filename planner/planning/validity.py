@@ -9,6 +9,16 @@ in every check, so the robot at any intermediate configuration lies within the i
 obstacles' complement whenever both neighbouring samples pass: a cable cannot jump over an
 obstacle corner between samples. With zero clearance the spacing falls back to
 ``MIN_STEP``. The margin and cable lengths are checked at the same samples.
+
+An edge is checked as it is driven (:mod:`planner.planning.drive`): a diff-drive base with a
+free yaw turns on the spot to its heading, drives, and turns back, and each phase is a
+straight motion checked as above. Two things can slip between samples and are checked
+besides: the distance between base centres (closed form: it is least where the relative
+motion is closest to the origin), and the capacity margin, which can fall quickly (about
+0.6 t_max per metre on MoPICK): between two samples whose mean margin lies within half of
+``refine_band`` (:data:`planner.tolerance.REFINE_SLOPE` t_max times the spacing) of
+``margin_min``, every check runs again every :data:`planner.tolerance.RESOLUTION`, the
+spacing at which the timing validates its curves.
 """
 
 from __future__ import annotations
@@ -21,10 +31,12 @@ from numba import njit
 from planner.collision.broad_phase import may_collide_at
 from planner.collision.world import END_TRIM, CollisionWorld
 from planner.model.config import Configuration
+from planner.planning.drive import aligned_bases, edge_phases
 from planner.scenario.model import Scenario
 from planner.statics.frames import platform_frame
+from planner.tolerance import REFINE_SLOPE, RESOLUTION
 from planner.statics.geometry import cable_geometry, cable_geometry_of
-from planner.wrench.capacity_margin import required_wrench_set
+from planner.wrench.capacity_margin import binding_names, required_wrench_set
 from planner.wrench.fast_margin import _zono_single, evaluator
 
 #: largest point displacement between samples along an edge when the clearance is zero [m]
@@ -40,32 +52,34 @@ DEFINITE_FAILURES = (CABLE_LENGTH, MARGIN, D_MIN, CONTACT, OUT_OF_BOUNDS)
 def classify_config(pose, bases, model_code, cable_base, exit_local, anchor_local, lmin, lmax,
                     zono, wrench_rows, cab, rowtab, row_cnt, subsets, rws, facets_only, margin_min,
                     base_reach, base_height, base_exact, platform_reach, platform_exact, cable_r,
-                    exit_trim, anchor_trim, crossable, obstacles, shapes, d_min) -> int:
-    """Code of one configuration (platform ``pose`` (n_pose,), ``bases`` (p, 3)): cable
+                    exit_trim, anchor_trim, crossable, obstacles, shapes, d_min):
+    """(code, margin) of one configuration (platform ``pose`` (n_pose,), ``bases`` (p, 3)): cable
     lengths, then the capacity margin when ``zono`` (the evaluator's zonotope path with a
     constant required wrench set ``rws`` (q, n)), then the compiled collision broad phase.
-    The arguments after ``bases`` are :attr:`ValidityChecker.kernel_args`."""
+    The arguments after ``bases`` are :attr:`ValidityChecker.kernel_args`; the margin is NaN
+    where it was not computed (a cable length failed first, or it is left to Python)."""
     a, b, L, u = cable_geometry_of(model_code, cable_base, exit_local, anchor_local, pose, bases)
+    mu = np.nan
     for i in range(L.shape[0]):
         if L[i] < lmin[i] or L[i] > lmax[i]:
-            return CABLE_LENGTH
+            return CABLE_LENGTH, mu
     if zono:
         e = np.empty(wrench_rows.shape[0])
         mu, _, _ = _zono_single(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subsets, pose,
                                 bases, rws, facets_only, e)
         if mu < margin_min:
-            return MARGIN
+            return MARGIN, mu
     pos, _ = platform_frame(model_code, pose)
     st, _, _ = may_collide_at(a, b, L, u, pos, bases, cable_base, base_reach, base_height, base_exact,
                               platform_reach, platform_exact, cable_r, exit_trim, anchor_trim, crossable,
                               obstacles, shapes, d_min)
     if st == 1:
-        return D_MIN
+        return D_MIN, mu
     if st == 3 or st == 4:
-        return CONTACT
+        return CONTACT, mu
     if not zono:
-        return MARGIN_IN_PYTHON if st == 0 else -MARGIN_IN_PYTHON
-    return VALID if st == 0 else ASK_FCL
+        return (MARGIN_IN_PYTHON if st == 0 else -MARGIN_IN_PYTHON), mu
+    return (VALID if st == 0 else ASK_FCL), mu
 
 
 def warm_config_parts(pose: np.ndarray, bases: np.ndarray, args: tuple) -> None:
@@ -84,15 +98,17 @@ def warm_config_parts(pose: np.ndarray, bases: np.ndarray, args: tuple) -> None:
 def classify_configs(poses, bases, model_code, cable_base, exit_local, anchor_local, lmin, lmax,
                      zono, wrench_rows, cab, rowtab, row_cnt, subsets, rws, facets_only, margin_min,
                      base_reach, base_height, base_exact, platform_reach, platform_exact, cable_r,
-                     exit_trim, anchor_trim, crossable, obstacles, shapes, d_min, codes) -> None:
+                     exit_trim, anchor_trim, crossable, obstacles, shapes, d_min, codes, margins) -> None:
     """:func:`classify_config` of poses (k, n_pose), bases (k, p, 3) in order into ``codes``
-    (k,), stopping at the first definite failure (later entries: UNCHECKED)."""
+    (k,) and ``margins`` (k,), stopping at the first definite failure (later entries:
+    UNCHECKED)."""
     for q in range(poses.shape[0]):
-        c = classify_config(poses[q], bases[q], model_code, cable_base, exit_local, anchor_local, lmin, lmax,
+        c, mu = classify_config(poses[q], bases[q], model_code, cable_base, exit_local, anchor_local, lmin, lmax,
                             zono, wrench_rows, cab, rowtab, row_cnt, subsets, rws, facets_only, margin_min,
                             base_reach, base_height, base_exact, platform_reach, platform_exact, cable_r,
                             exit_trim, anchor_trim, crossable, obstacles, shapes, d_min)
         codes[q] = c
+        margins[q] = mu
         if c == CABLE_LENGTH or c == MARGIN or c == D_MIN or c == CONTACT:
             for r in range(q + 1, poses.shape[0]):
                 codes[r] = UNCHECKED
@@ -114,7 +130,8 @@ class ValidityChecker:
     """Validity of configurations of ``scenario.robot`` carrying ``payload`` [kg].
 
     ``checker(config)`` answers fast; ``checker.explain(config)`` says why;
-    ``checker.motion(c0, c1)`` validates the straight edge between two configurations.
+    ``checker.motion(c0, c1)`` validates the edge between two configurations as it is
+    driven (:mod:`planner.planning.drive`).
     Counts every full check in ``self.checks``.
     """
 
@@ -138,6 +155,12 @@ class ValidityChecker:
         self._exit_reach = np.array([np.linalg.norm(ra.exit_local[i, :2]) for i in range(robot.m)])
         self._anchor_reach = float(np.max(np.linalg.norm(ra.anchor_local, axis=1), initial=0.0))
         self.checks = 0
+        #: diff-drive bases driven with their heading (:func:`planner.planning.drive.aligned_bases`)
+        self.aligned = aligned_bases(robot)
+        #: margins within this [N] of margin_min are re-checked every RESOLUTION (planner.tolerance)
+        self.refine_band = REFINE_SLOPE * float(max(c.tension[1] for c in robot.cables)) * self.step
+        self._refine = max(1, int(np.ceil(self.step / RESOLUTION)))
+        self._reach = self._reaches()
         self.kernel_args = self._kernel_args()
 
     def _kernel_args(self) -> tuple:
@@ -179,6 +202,14 @@ class ValidityChecker:
     def margin(self, config: Configuration) -> float:
         return float(self.margin_eval(config.platform, config.bases, self.rws(config)))
 
+    def binding(self, config: Configuration) -> str:
+        """The constraints binding the capacity margin at ``config``, comma-separated
+        (:func:`planner.wrench.capacity_margin.binding_names`)."""
+        try:
+            return ", ".join(binding_names(self.robot, config, self.rws(config), self.margin_eval)[1])
+        except Exception as exc:  # noqa: BLE001 - a naming failure must not lose a result
+            return f"? ({type(exc).__name__})"
+
     def with_payload(self, payload: float) -> "ValidityChecker":
         """The same checks (scenario, margin_min, collision world) for another payload [kg],
         e.g. the one carried out of a way-point where the load changes."""
@@ -190,7 +221,7 @@ class ValidityChecker:
         # specialisation of the kernel (numba types read-only arrays apart)
         pose = np.array(config.platform, dtype=np.float64)
         bases = np.array(config.bases, dtype=np.float64)
-        return self.resolve(classify_config(pose, bases, *self.kernel_args), config)
+        return self.resolve(classify_config(pose, bases, *self.kernel_args)[0], config)
 
     def explain(self, config: Configuration) -> Verdict:
         _, _, L, _ = cable_geometry(self.robot.arrays, np.ascontiguousarray(config.platform),
@@ -201,50 +232,132 @@ class ValidityChecker:
                 return Verdict(False, "cable_length", f"cable {c.name} length {L[i]:.3f} m outside "
                                f"[{c.length[0]:g}, {c.length[1]:g}]", mu)
         if mu < self.margin_min:
-            from planner.wrench.capacity_margin import capacity_margin
-
-            binding = ", ".join(capacity_margin(self.robot, config, self.rws(config)).binding)
-            return Verdict(False, "margin", f"capacity margin {mu:.4g} < {self.margin_min:g} (binding {binding})", mu)
+            return Verdict(False, "margin", f"capacity margin {mu:.4g} < {self.margin_min:g} (binding {self.binding(config)})", mu)
         contact = self.world.check(config)
         if contact is not None:
             return Verdict(False, "collision", str(contact), mu)
         return Verdict(True, "ok", "", mu)
 
+    def _reaches(self) -> tuple[np.ndarray, float, np.ndarray, np.ndarray]:
+        """Per base, the farthest point a turn moves (cable exits, body, wheel contacts) [m];
+        the platform's reach [m]; its linear and angular pose coordinates."""
+        robot = self.robot
+        reach = np.zeros(robot.p)
+        for i, j in enumerate(robot.arrays.cable_base):
+            reach[j] = max(reach[j], self._exit_reach[i])
+        for j, b in enumerate(robot.bases):  # turning moves the body and the wheel contacts
+            body = b.radius if b.radius is not None else float(np.max(np.linalg.norm(b.footprint, axis=1)))
+            reach[j] = max(reach[j], body, float(np.max(np.linalg.norm(b.contacts, axis=1))))
+        coords = robot.platform.model.pose_coords
+        lin = np.array([k for k, n in enumerate(coords) if n in ("x", "y", "z")], dtype=int)
+        ang = np.array([k for k, n in enumerate(coords) if n not in ("x", "y", "z")], dtype=int)
+        reach_p = max(self._anchor_reach, robot.platform.radius or 0.0,
+                      0.5 * float(np.linalg.norm(robot.platform.size)) if robot.platform.size is not None else 0.0)
+        return reach, float(reach_p), lin, ang
+
     def samples(self, c0: Configuration, c1: Configuration) -> int:
         """Number of intervals for the edge c0 -> c1 (see the module docstring)."""
-        d_base = np.linalg.norm(c1.bases[:, :2] - c0.bases[:, :2], axis=1)
-        d_yaw = np.abs(_wrap(c1.bases[:, 2] - c0.bases[:, 2]))
-        reach = np.zeros(self.robot.p)
-        for i, j in enumerate(self.robot.arrays.cable_base):
-            reach[j] = max(reach[j], self._exit_reach[i])
-        for j, b in enumerate(self.robot.bases):
-            body = b.radius if b.radius is not None else float(np.max(np.linalg.norm(b.footprint, axis=1)))
-            reach[j] = max(reach[j], body)
+        reach, reach_p, lin, ang = self._reach
+        b0, b1 = np.asarray(c0.bases), np.asarray(c1.bases)
+        d_base = np.hypot(b1[:, 0] - b0[:, 0], b1[:, 1] - b0[:, 1])
+        d_yaw = np.abs(_wrap(b1[:, 2] - b0[:, 2]))
         base_move = float(np.max(d_base + d_yaw * reach, initial=0.0))
         dp = np.asarray(c1.platform) - np.asarray(c0.platform)
-        coords = self.robot.platform.model.pose_coords
-        lin = [k for k, n in enumerate(coords) if n in ("x", "y", "z")]
-        ang = [k for k, n in enumerate(coords) if n not in ("x", "y", "z")]
-        reach_p = max(self._anchor_reach, self.robot.platform.radius or 0.0,
-                      0.5 * float(np.linalg.norm(self.robot.platform.size)) if self.robot.platform.size is not None else 0.0)
-        plat_move = float(np.linalg.norm(dp[lin]) + (np.sum(np.abs(dp[ang])) * reach_p if ang else 0.0))
+        plat_move = float(np.sqrt(np.dot(dp[lin], dp[lin])) + (np.sum(np.abs(dp[ang])) * reach_p if len(ang) else 0.0))
         return max(1, int(np.ceil(max(base_move, plat_move) / self.step)))
 
     def motion(self, c0: Configuration, c1: Configuration) -> bool:
-        """Whether the straight edge c0 -> c1 (yaw interpolated the short way) is valid."""
+        """Whether the edge c0 -> c1 is valid as it is driven (:mod:`planner.planning.drive`:
+        diff-drive bases with a free yaw turn to their heading, drive, turn back; every
+        other coordinate straight, yaw interpolated the short way). The drive phase is
+        checked first (where most edges fail), then the turns."""
+        phases = edge_phases(self.aligned, c0, c1)
+        for kind, a, b in sorted(phases, key=lambda ph: ph[0] != "drive"):
+            if not self.straight(a, b, turn=kind == "turn"):
+                return False
+        return True
+
+    def straight(self, c0: Configuration, c1: Configuration, turn: bool = False) -> bool:
+        """Whether the straight edge c0 -> c1 (yaw interpolated the short way) is valid:
+        every check at :meth:`samples` points; for a drive (not a ``turn``) the bases' distance at its least along the edge (closed form: base
+        centres move linearly); and, between two samples whose mean margin lies within half
+        of ``refine_band`` of ``margin_min``, every check again every
+        :data:`planner.tolerance.RESOLUTION`."""
         k = self.samples(c0, c1)
         s = np.linspace(0.0, 1.0, k + 1)[1:]
+        mus = self._check_at(c0, c1, s)
+        if mus is None:
+            return False
+        if not turn and self.world.d_min > 0 and not bases_keep_apart(c0.bases, c1.bases, self.world.d_min):
+            return False
+        if not self.zono or self._refine <= 1:
+            return True
+        # Lipschitz-style test per interval: a dip below margin_min between two samples
+        # needs their mean margin within half the band of it
+        left = np.concatenate([[np.nan], mus[:-1]])
+        mean = np.where(np.isnan(left), mus, 0.5 * (left + mus))
+        near = np.nonzero(mean < self.margin_min + 0.5 * self.refine_band)[0]
+        if len(near) == 0:
+            return True
+        inner = np.arange(1, self._refine) / self._refine
+        fine = ((near[:, None] + inner[None, :]) / k).reshape(-1)
+        return self._check_at(c0, c1, fine) is not None
+
+    def motion_samples(self, c0: Configuration, c1: Configuration, fine: bool = True):
+        """Every configuration :meth:`motion` may check on the edge c0 -> c1, in the order
+        of the motion, as ``(phase, s, config)`` (phase ``turn`` or ``drive``, s the
+        fraction of that phase): each phase's samples, with ``fine`` every
+        :data:`planner.tolerance.RESOLUTION` (the refinement's spacing everywhere)."""
+        for kind, a, b in edge_phases(self.aligned, c0, c1):
+            k = self.samples(a, b) * (self._refine if fine and self.zono else 1)
+            s = np.linspace(0.0, 1.0, k + 1)[1:]
+            poses, bases = interpolate(a, b, s)
+            for q in range(len(s)):
+                yield kind, float(s[q]), Configuration(poses[q], bases[q])
+
+    def explain_motion(self, c0: Configuration, c1: Configuration) -> tuple[str, str]:
+        """Why :meth:`motion` rejects the edge c0 -> c1, as (reason, text): the first
+        invalid configuration of :meth:`motion_samples`, or the bases' closest approach
+        below d_min."""
+        for kind, a, b in edge_phases(self.aligned, c0, c1):
+            if kind == "drive" and self.world.d_min > 0 and not bases_keep_apart(a.bases, b.bases, self.world.d_min):
+                return "collision", f"collision: two bases pass closer than d_min {self.world.d_min:g} m on the {kind}"
+        for kind, s, cfg in self.motion_samples(c0, c1):
+            v = self.explain(cfg)
+            if not v.valid:
+                where = "turn on the spot" if kind == "turn" else "drive"
+                return v.reason, f"{v.reason} {v.detail} at s = {s:.3f} of the {where}"
+        return "unknown", "invalid (no sample explains it)"
+
+    def _check_at(self, c0: Configuration, c1: Configuration, s: np.ndarray) -> np.ndarray | None:
+        """Every check at fractions ``s`` (k,) of the edge; the margins (k,) (NaN where not
+        computed), or None at the first failure."""
         poses, bases = interpolate(c0, c1, s)
         codes = np.empty(len(s), dtype=np.int64)
-        classify_configs(poses, bases, *self.kernel_args, codes)
+        mus = np.empty(len(s))
+        classify_configs(poses, bases, *self.kernel_args, codes, mus)
         for q in range(len(s)):
             code = int(codes[q])
             self.checks += 1
             if code in DEFINITE_FAILURES:
-                return False
+                return None
             if code != VALID and not self.resolve(code, Configuration(poses[q], bases[q])):
-                return False
-        return True
+                return None
+        return mus
+
+
+def bases_keep_apart(b0: np.ndarray, b1: np.ndarray, d_min: float) -> bool:
+    """Whether base centres moving linearly from ``b0`` to ``b1`` (p, 3) stay at least
+    ``d_min`` [m] apart all along (the least distance of each pair in closed form)."""
+    p0 = np.asarray(b0, dtype=float)[:, :2]
+    d = np.asarray(b1, dtype=float)[:, :2] - p0
+    j, k = np.triu_indices(len(p0), 1)
+    r0 = p0[j] - p0[k]
+    dr = d[j] - d[k]
+    dd = np.einsum("ij,ij->i", dr, dr)
+    t = np.where(dd > 0, np.clip(-np.einsum("ij,ij->i", r0, dr) / np.where(dd > 0, dd, 1.0), 0.0, 1.0), 0.0)
+    closest = r0 + t[:, None] * dr
+    return bool(np.all(np.einsum("ij,ij->i", closest, closest) >= d_min * d_min))
 
 
 def _wrap(a):

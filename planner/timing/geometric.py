@@ -14,7 +14,7 @@ Built from a planner's path (its states, straight edges between them) in four st
    knot spacing; it passes through every planned state.
 3. **Heading of diff-drive bases.** A differential-drive base cannot move sideways. When its
    yaw is mechanically free (every cable exits on its yaw axis and its body is a circle:
-   :func:`planner.planning.state_space.yaw_is_symmetric`; the planner then holds the yaw),
+   :func:`planner.planning.drive.yaw_is_symmetric`; the planner then holds the yaw),
    its yaw is replaced by the heading of its travel, ``atan2(dy/ds, dx/ds)`` modulo pi (it
    may drive backwards). The robot stops at every planned state where such a base starts or
    stops moving or changes its direction of travel by more than ``corner_angle`` (15 deg by
@@ -23,16 +23,22 @@ Built from a planner's path (its states, straight edges between them) in four st
    turn on the spot, nothing else moves) is inserted before a run whose initial heading
    differs from the current yaw. Other diff-drive bases keep the planned yaw (a sideways motion is
    then reported by the verifier as non-holonomic).
-4. **Validation.** Every piece is checked every ``FINE`` = 5 mm of s with the project's
-   kernels (:class:`planner.verify.config_checks.ConfigChecks`: cable lengths, capacity
-   margin >= margin_min for the segment's payload with the fast evaluator, collisions with
-   the real obstacles and d_min through :class:`planner.collision.world.CollisionWorld`). Where the smooth curve fails, the run is split at the planned state
-   nearest the failure (the robot stops there and the curve follows the straight edges
-   into and out of it); this repeats until every piece passes or only straight pieces
-   remain, which are then reported as failing (``GeometricPath.failures``).
+4. **Validation.** Every piece is checked every ``FINE`` (:data:`planner.tolerance.RESOLUTION`,
+   5 mm) of s with the project's kernels (:class:`planner.verify.config_checks.ConfigChecks`:
+   cable lengths, capacity margin >= margin_min for the segment's payload with the fast
+   evaluator, collisions with the real obstacles and d_min through
+   :class:`planner.collision.world.CollisionWorld`). Where the smooth curve fails, the run
+   is split at the planned state nearest the failure (the robot stops there and the curve
+   follows the straight edges into and out of it). A straight edge that fails, or a turn
+   between two edges that fails, is then driven exactly as the planners checked it
+   (:func:`planner.planning.drive.edge_phases`: turn to the heading from the rest yaw,
+   drive, turn back; the edges next to a failing turn too, so the robot arrives at and
+   leaves from the rest yaw). This repeats until every piece passes or only such exact
+   edges fail, which are then reported (``GeometricPath.failures``): a path the planners
+   accepted passes, up to what the margin does between samples ``RESOLUTION`` apart.
 
-``polyline_path`` gives the straight edges themselves (rest at every planned state), as the
-ruckig method uses them.
+``polyline_path`` gives the straight edges themselves (rest at every planned state), each
+driven as the planners check it, as the ruckig method uses them.
 """
 
 from __future__ import annotations
@@ -45,8 +51,10 @@ from scipy.interpolate import CubicSpline
 from planner.errors import InputError
 from planner.model.config import Configuration
 from planner.model.robot import Robot
+from planner.planning.drive import aligned_bases, edge_phases
 from planner.planning.path import Path
 from planner.scenario.model import Scenario
+from planner.tolerance import RESOLUTION
 from planner.timing.joint_space import pack, unpack
 
 #: default largest displacement between spline knots [m]
@@ -59,8 +67,8 @@ HEADING_SAMPLES = 4
 CORNER_ANGLE = np.radians(15.0)
 #: yaw changes below this [rad] need no turn piece
 TURN_MIN = 1e-9
-#: spacing [m] of the validation samples along a piece
-FINE = 0.005
+#: spacing [m] of the validation samples along a piece (the project's check resolution)
+FINE = RESOLUTION
 
 
 @dataclass
@@ -212,13 +220,6 @@ def displacement(robot: Robot, dX: np.ndarray) -> np.ndarray:
     return np.maximum(plat, base.max(axis=1, initial=0.0))
 
 
-def aligned_bases(robot: Robot) -> tuple[int, ...]:
-    """Diff-drive bases whose yaw is mechanically free (see the module docstring)."""
-    from planner.planning.state_space import yaw_is_symmetric
-
-    return tuple(j for j, b in enumerate(robot.bases) if b.mobility == "diff-drive" and yaw_is_symmetric(robot, j))
-
-
 def stop_indices(scenario: Scenario, seg: np.ndarray) -> list[int]:
     """Planned-state indices where the robot rests: start, end and every way-point with an
     action or a payload (the last state of that way-point's segment)."""
@@ -356,8 +357,9 @@ def build_geometric_path(scenario: Scenario, path: Path, step: float = STEP, val
     from planner.verify.config_checks import ConfigChecks
 
     checks = ConfigChecks(scenario) if validate else None
+    exact: set[int] = set()  # edges a -> a + 1 driven as the planners check them (turn, drive, turn)
     for _ in range(max_rounds):
-        pieces, owners = _pieces_for(robot, scenario, X, seg, splits, step, aligned, payloads)
+        pieces, owners = _pieces_for(robot, scenario, X, seg, splits, step, aligned, payloads, exact)
         if not validate:
             return GeometricPath(robot, pieces, aligned, None, splits, step)
         bad = []
@@ -367,29 +369,90 @@ def build_geometric_path(scenario: Scenario, path: Path, step: float = STEP, val
                 bad.append((k, s_fail))
         if not bad:
             return GeometricPath(robot, pieces, aligned, [], splits, step)
-        new = set(splits)
+        new, new_exact = set(splits), set(exact)
         failures = []
+        last = len(X) - 1
         for k, s_fail in bad:
-            idx, s_planned = owners[k]
-            if idx is None or len(idx) <= 2:
-                failures.append(f"{pieces[k].kind} piece {k} (planned states {list(idx) if idx is not None else '-'}) "
+            role, idx, s_planned = owners[k]
+            if role == "run" and len(idx) > 2:  # stop at the planned state nearest the failure
+                interior = idx[1:-1]
+                new.add(int(interior[int(np.argmin(np.abs(s_planned[1:-1] - s_fail)))]))
+                continue
+            if role == "run":  # one straight edge: drive it as the planners checked it
+                edges = [int(idx[0])]
+            elif role == "turn":  # a turn between two edges: arrive at and leave from the rest yaw
+                edges = [e for e in (int(idx[0]) - 1, int(idx[0])) if 0 <= e < last]
+            elif role == "pre":  # the turn to the rest yaw before an exact edge
+                edges = [int(idx[0]) - 1] if int(idx[0]) > 0 else []
+            else:
+                edges = []
+            edges = [e for e in edges if e not in new_exact]
+            if not edges:
+                failures.append(f"{pieces[k].kind} piece {k} (planned states {[int(i) for i in idx]}) "
                                 f"fails the validity check at s = {s_fail:.3f} m")
                 continue
-            interior = idx[1:-1]
-            near = interior[int(np.argmin(np.abs(s_planned[1:-1] - s_fail)))]
-            new.add(int(near))
-        if new == set(splits):
+            for e in edges:
+                new_exact.add(e)
+                new.update((e, e + 1))
+        if new == set(splits) and new_exact == exact:
             return GeometricPath(robot, pieces, aligned, failures, splits, step)
-        splits = sorted(new)
+        splits, exact = sorted(new), new_exact
     return GeometricPath(robot, pieces, aligned, ["validation did not settle"], splits, step)
 
 
-def _pieces_for(robot, scenario, X, seg, splits, step, aligned, payloads):
+def _config(X: np.ndarray, n: int) -> Configuration:
+    return Configuration(X[:n].copy(), X[n:].reshape(-1, 3).copy())
+
+
+def _vector(c: Configuration) -> np.ndarray:
+    return np.concatenate([np.asarray(c.platform, dtype=float), np.asarray(c.bases, dtype=float).reshape(-1)])
+
+
+def _straight_piece(robot: Robot, a: np.ndarray, b: np.ndarray, g: int, payload: float, kind: str) -> Piece | None:
+    d = float(displacement(robot, (b - a)[None])[0])
+    if d <= 1e-12:
+        return None
+    return Piece(np.array([0.0, d]), np.stack([a, b]), np.array([g, g]), payload, kind)
+
+
+def exact_edge_pieces(robot: Robot, aligned: tuple[int, ...], a: np.ndarray, b: np.ndarray, g: int,
+                      payload: float, yaws: np.ndarray) -> list[Piece]:
+    """Pieces driving the planned edge a -> b (configuration vectors, aligned bases at
+    their rest yaw) exactly as the planners check it (:func:`planner.planning.drive.edge_phases`),
+    after a turn from the current ``yaws`` (p,) to the rest yaw where they differ."""
+    n = len(robot.platform.model.pose_coords)
+    out = []
+    here = a.copy()
+    for j in aligned:
+        here[n + 3 * j + 2] = yaws[j]
+    pre = _straight_piece(robot, here, a, g, payload, "turn")
+    if pre is not None:
+        out.append(pre)
+    for kind, c0, c1 in edge_phases(aligned, _config(a, n), _config(b, n)):
+        pc = _straight_piece(robot, _vector(c0), _vector(c1), g, payload, "turn" if kind == "turn" else "edge")
+        if pc is not None:
+            out.append(pc)
+    return out
+
+
+def _pieces_for(robot, scenario, X, seg, splits, step, aligned, payloads, exact=frozenset()):
+    """Pieces between consecutive stops and, per piece, ``(role, planned-state indices,
+    their s)``: role ``run`` (a run or edge), ``turn`` (the turn before a run),
+    ``pre`` (the turn to the rest yaw before an exact edge) or ``exact``."""
     n = len(robot.platform.model.pose_coords)
     pieces, owners = [], []
     yaws = X[0, n + 2::3].copy()
     for a, b in zip(splits[:-1], splits[1:]):
         idx = np.arange(a, b + 1)
+        if b == a + 1 and a in exact:
+            g = int(seg[b])
+            new = exact_edge_pieces(robot, aligned, X[a], X[b], g, payloads[g], yaws)
+            for i, pc in enumerate(new):
+                pieces.append(pc)
+                first_is_pre = i == 0 and pc.kind == "turn" and np.any(np.abs(X[a, n + 2::3] - yaws) > TURN_MIN)
+                owners.append(("pre" if first_is_pre else "exact", idx, None))
+            yaws = X[b, n + 2::3].copy()
+            continue
         V, g, idx = _drop_repeats(robot, X[a:b + 1].copy(), seg[a:b + 1].copy(), idx)
         if len(V) < 2:
             continue
@@ -400,7 +463,7 @@ def _pieces_for(robot, scenario, X, seg, splits, step, aligned, payloads):
         planned_s = np.concatenate([[0.0], np.cumsum(displacement(robot, np.diff(V, axis=0)))])
         for pc in new:
             pieces.append(pc)
-            owners.append((idx, planned_s) if pc.kind != "turn" else (None, None))
+            owners.append(("run", idx, planned_s) if pc.kind != "turn" else ("turn", idx, None))
     return pieces, owners
 
 
@@ -420,8 +483,9 @@ def validate_piece(scenario: Scenario, piece: Piece, checks=None, fine: float = 
 
 
 def polyline_path(scenario: Scenario, path: Path, align_heading: bool = True, source: str = "path") -> GeometricPath:
-    """The planned straight edges as pieces (rest at every planned state), with turn pieces
-    for aligned diff-drive bases before an edge whose heading differs from their yaw."""
+    """The planned straight edges as pieces (rest at every planned state), each driven as
+    the planners check it: aligned diff-drive bases turn to their heading, drive and turn
+    back to their rest yaw (:func:`planner.planning.drive.edge_phases`)."""
     robot = scenario.robot
     X, seg = path_states(scenario, path, source)
     n = len(robot.platform.model.pose_coords)
@@ -429,30 +493,13 @@ def polyline_path(scenario: Scenario, path: Path, align_heading: bool = True, so
     aligned = aligned_bases(robot) if align_heading else ()
     idx = np.arange(len(X))
     X, seg, idx = _drop_repeats(robot, X.copy(), seg.copy(), idx)
-    yaws = X[0, n + 2::3].copy()
     pieces = []
     for i in range(len(X) - 1):
-        a, b = X[i].copy(), X[i + 1].copy()
-        turn_to = yaws.copy()
-        for j in aligned:
-            dx, dy = b[n + 3 * j] - a[n + 3 * j], b[n + 3 * j + 1] - a[n + 3 * j + 1]
-            if np.hypot(dx, dy) > 1e-9:
-                th = np.arctan2(dy, dx)
-                turn_to[j] = th + np.pi * np.round((yaws[j] - th) / np.pi)
-        for j in aligned:
-            a[n + 3 * j + 2] = yaws[j]
-        g = seg[i + 1]
-        if np.any(np.abs(turn_to - yaws) > TURN_MIN):
-            t0 = a.copy()
-            for j in aligned:
-                t0[n + 3 * j + 2] = turn_to[j]
-            d = float(displacement(robot, (t0 - a)[None])[0])
-            pieces.append(Piece(np.array([0.0, d]), np.stack([a, t0]), np.array([g, g]), payloads[g], "turn"))
-            a = t0
-        for j in aligned:
-            b[n + 3 * j + 2] = turn_to[j]
-        yaws = turn_to
-        d = float(displacement(robot, (b - a)[None])[0])
-        if d > 1e-12:
-            pieces.append(Piece(np.array([0.0, d]), np.stack([a, b]), np.array([g, g]), payloads[g], "edge"))
+        g = int(seg[i + 1])
+        if aligned:
+            pieces += exact_edge_pieces(robot, aligned, X[i], X[i + 1], g, payloads[g], X[i, n + 2::3])
+        else:
+            pc = _straight_piece(robot, X[i], X[i + 1], g, payloads[g], "edge")
+            if pc is not None:
+                pieces.append(pc)
     return GeometricPath(robot, pieces, aligned, None, [int(i) for i in idx], 0.0)

@@ -51,6 +51,7 @@ from planner.scenario.model import Scenario
 from planner.statics.snapshot import statics_kernel
 from planner.tda.distribute import distribute_tensions
 from planner.timing.limits import JointLimits, default_limits
+from planner.tolerance import LENGTH_TOL, MARGIN_TOL
 from planner.verify.config_checks import ConfigChecks
 from planner.verify.interpolate import fine_times, hermite
 from planner.verify.stability import contact_resultants, friction_use, normalized_zmp, zmp
@@ -64,13 +65,13 @@ class VerifyOptions:
     substeps: int = 4
     rel_velocity: float = 1e-3
     rel_accel: float = 1e-3
-    length_tol: float = 1e-9
+    length_tol: float = LENGTH_TOL
     consistency_tol: float = 1e-6
     tension_rel_tol: float = 1e-6
     equilibrium_rel_tol: float = 1e-3
     zmp_tol: float = 1e-9
     lateral: float = 1e-3
-    margin_tol: float = 1e-9
+    margin_tol: float = MARGIN_TOL
     collisions: bool = True
     wrench: bool = True
 

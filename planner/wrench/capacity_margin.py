@@ -89,3 +89,21 @@ def capacity_margin(robot: Robot, config: Configuration, rws: np.ndarray | None 
             results.append((mu, facets.binding[k], facets.normals[k], rws[x]))
     (mu, binding, normal, vertex), (mu_c, binding_c, _, _) = results
     return CapacityMargin(mu, binding, normal, vertex, mu_c, binding_c)
+
+
+def binding_names(robot: Robot, config: Configuration, rws: np.ndarray, evaluator=None) -> tuple[float, tuple[str, ...]]:
+    """(margin, names of the constraints binding it) at ``config`` for ``rws`` (q, n): the
+    binding facet's normal from the fast evaluator (:mod:`planner.wrench.fast_margin`),
+    named by :func:`planner.wrench.aws_hrep.face_info` (one face instead of every candidate
+    plane :func:`capacity_margin` names); where the fast evaluator finds no facet (an empty
+    or flat AWS), :func:`capacity_margin`'s answer."""
+    from planner.wrench.aws_hrep import face_info
+    from planner.wrench.fast_margin import evaluator as fast_evaluator
+
+    ev = evaluator if evaluator is not None else fast_evaluator(robot)
+    mu, e, _ = ev.binding(config.platform, config.bases, rws)
+    if not (np.isfinite(mu) and np.all(np.isfinite(e))):
+        res = capacity_margin(robot, config, rws)
+        return float(res.margin), res.binding
+    s = statics_at(robot, config)
+    return float(mu), face_info(s.W, tension_spaces(robot, s, True), e)[1]

@@ -27,7 +27,7 @@ from shapely.geometry import Point, Polygon
 
 from planner.model.config import Configuration
 from planner.planning.transcription.settings import Settings
-from planner.planning.validity import ValidityChecker, interpolate
+from planner.planning.validity import ValidityChecker
 from planner.scenario.model import Box, Scenario
 from planner.wrench.fast_margin import evaluator
 
@@ -324,25 +324,13 @@ def check_states(scenario: Scenario, settings: Settings, platform: np.ndarray, b
     return rep
 
 
-def _edge_samples(checker: ValidityChecker, c0: Configuration, c1: Configuration) -> list[tuple[float, Configuration]]:
-    """The checker's samples of the edge c0 -> c1 (as in ``checker.motion``): (s, config)."""
-    k = checker.samples(c0, c1)
-    s = np.linspace(0.0, 1.0, k + 1)[1:]
-    poses, bases = interpolate(c0, c1, s)
-    return [(float(s[q]), Configuration(poses[q], bases[q])) for q in range(len(s))]
-
-
 def edge_failure(checker: ValidityChecker, c0: Configuration, c1: Configuration) -> tuple[str, str]:
-    """Why ``checker.motion(c0, c1)`` fails: the first of its samples that is invalid, as
-    (reason, ``<reason> <detail> at s = <fraction of the edge>``)."""
-    for s, cfg in _edge_samples(checker, c0, c1):
-        v = checker.explain(cfg)
-        if not v.valid:
-            return v.reason, f"{v.reason} {v.detail} at s = {s:.3f}"
-    return "unknown", "invalid (no sample explains it)"
+    """Why ``checker.motion(c0, c1)`` fails, as (reason, text): see
+    :meth:`ValidityChecker.explain_motion`."""
+    return checker.explain_motion(c0, c1)
 
 
 def edge_least_margin(checker: ValidityChecker, c0: Configuration, c1: Configuration) -> float:
-    """The least capacity margin [N] (the checker's payload) over the checker's samples of
-    the edge c0 -> c1."""
-    return float(min(checker.margin(cfg) for _, cfg in _edge_samples(checker, c0, c1)))
+    """The least capacity margin [N] (the checker's payload) over the configurations
+    ``checker.motion`` may check on the edge c0 -> c1 (its fine samples)."""
+    return float(min(checker.margin(cfg) for _, _, cfg in checker.motion_samples(c0, c1)))
