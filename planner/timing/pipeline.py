@@ -2,11 +2,13 @@
 
 :func:`time_path` builds the geometric path (smooth validated pieces for ``cubic`` and
 ``toppra``, the planned straight edges for ``ruckig``: :mod:`planner.timing.geometric`) and
-times it. :func:`time_and_export` then samples it at the export rate (tensions from the TDA,
-margins), writes ``trajectory.csv``, ``.json`` and ``.yaml`` into a temporary directory,
-verifies the written JSON with :mod:`planner.verify` and moves the three files into place only
-when it passes (or with ``force``, marked unverified in the JSON's metadata): every
-trajectory the project exports passes the verifier.
+times it. :func:`time_and_verify` then samples it at the export rate (tensions from the TDA,
+margins) and verifies the samples with :func:`planner.verify.verify_samples`, the check
+``mcdpr verify`` makes of the exported JSON, without writing a file (``mcdpr bench`` stops
+here). :func:`time_and_export` writes ``trajectory.csv``, ``.json`` and ``.yaml`` of those
+samples into a temporary directory and moves them into place only when the verification
+passed (or with ``force``, marked unverified in the JSON's metadata): every trajectory the
+project exports passes the verifier.
 """
 
 from __future__ import annotations
@@ -28,6 +30,8 @@ from planner.timing.report import TimingReport
 from planner.timing.trajectory import Trajectory
 
 METHODS = ("cubic", "toppra", "ruckig")
+#: export rate [Hz] when none is given (``mcdpr plan --timing``, ``mcdpr time``, ``mcdpr bench``)
+DEFAULT_RATE = 100.0
 #: export rates [Hz] accepted (controllers run at 1 Hz to 10 kHz; below 1 Hz the samples
 #: no longer describe the motion between rest-to-rest pieces)
 MIN_RATE, MAX_RATE = 1.0, 10_000.0
@@ -148,19 +152,44 @@ def metadata(scenario: Scenario, path: Path, method: str, rate: float, duration,
     }
 
 
-def time_and_export(scenario: Scenario, path: Path, method: str, out_dir, rate: float = 100.0,
-                    duration: float | None = None, dynamic: bool = False, *, limits: JointLimits | None = None,
-                    force: bool = False, figures: bool = False, verify_options=None) -> ExportReport:
-    """Time ``path``, sample it every ``1 / rate`` s, verify and write ``trajectory.csv``,
-    ``trajectory.json`` and ``trajectory.yaml`` into ``out_dir`` (see the module docstring).
-    With ``figures`` also ``trajectory.png`` (joint positions, velocities against limits,
-    tensions and normalised ZMP)."""
-    import json
+@dataclass
+class VerifiedTiming:
+    """A timed, sampled and verified trajectory, nothing written: ``trajectory``, its
+    ``timing`` report and ``geo`` path (:func:`time_path`), ``samples`` at ``rate`` [Hz],
+    the export ``metadata`` (without the verification block), the ``verification`` report
+    of exactly what the export would write, ``sample_time`` [s] (sampling, TDA included)
+    and ``verify_time`` [s]."""
 
-    from planner.atomic import write_text_atomic
-    from planner.export.writers import write_all
+    method: str
+    rate: float
+    trajectory: Trajectory
+    timing: TimingReport
+    geo: GeometricPath
+    samples: object
+    metadata: dict
+    verification: object
+    sample_time: float
+    verify_time: float
+
+    @property
+    def ok(self) -> bool:
+        return self.verification.ok
+
+    @property
+    def duration(self) -> float:
+        """Total duration [s] of the trajectory."""
+        return float(self.trajectory.duration)
+
+
+def time_and_verify(scenario: Scenario, path: Path, method: str, rate: float = DEFAULT_RATE,
+                    duration: float | None = None, dynamic: bool = False, *, limits: JointLimits | None = None,
+                    verify_options=None) -> VerifiedTiming:
+    """Time ``path`` (:func:`time_path`), sample it every ``1 / rate`` s and verify the
+    samples with :func:`planner.verify.verify_samples` (the check ``mcdpr verify`` makes of
+    the exported JSON), without writing anything: the first half of :func:`time_and_export`
+    and what ``mcdpr bench`` counts."""
     from planner.timing.samples import sample_trajectory
-    from planner.verify import verify_file
+    from planner.verify import verify_samples
 
     check_rate(rate)
     limits = default_limits(scenario.robot) if limits is None else limits
@@ -172,23 +201,35 @@ def time_and_export(scenario: Scenario, path: Path, method: str, out_dir, rate: 
     t0 = time.perf_counter()
     samples = sample_trajectory(scenario, traj, rate)
     meta = metadata(scenario, path, method, rate, duration, dynamic, limits, rep, geo, traj)
+    t1 = time.perf_counter()
+    ver = verify_samples(scenario, samples, meta, verify_options)
+    return VerifiedTiming(method, float(rate), traj, rep, geo, samples, meta, ver, t1 - t0, time.perf_counter() - t1)
+
+
+def time_and_export(scenario: Scenario, path: Path, method: str, out_dir, rate: float = DEFAULT_RATE,
+                    duration: float | None = None, dynamic: bool = False, *, limits: JointLimits | None = None,
+                    force: bool = False, figures: bool = False, verify_options=None) -> ExportReport:
+    """Time, sample and verify ``path`` (:func:`time_and_verify`), then write
+    ``trajectory.csv``, ``trajectory.json`` and ``trajectory.yaml`` into ``out_dir`` when
+    the verification passed (or with ``force``; see the module docstring). With ``figures``
+    also ``trajectory.png`` (joint positions, velocities against limits, tensions and
+    normalised ZMP)."""
+    from planner.export.writers import write_all
+
+    tv = time_and_verify(scenario, path, method, rate, duration, dynamic, limits=limits,
+                         verify_options=verify_options)
+    rep, geo, ver, meta, samples = tv.timing, tv.geo, tv.verification, tv.metadata, tv.samples
     out = FsPath(out_dir)
     existed = out.exists()
     tmp = out / f".trajectory.tmp{os.getpid()}"
-    files = write_all(scenario.robot, samples, meta, tmp)
-    export_time = time.perf_counter() - t0
-    t1 = time.perf_counter()
-    ver = verify_file(files["json"], scenario, verify_options)
-    verify_time = time.perf_counter() - t1
     written: dict = {}
     geo_info = {"pieces": len(geo.pieces), "failures": list(geo.failures or []), "stops": list(map(int, geo.splits))}
+    t0 = time.perf_counter()
     try:
         if ver.ok or force:
             meta["verification"] = {"passed": ver.ok, "violations": len(ver.violations),
                                     "first": ver.lines(10), "checked_points": ver.checked, "worst": ver.worst}
-            doc = json.loads(FsPath(files["json"]).read_text(encoding="utf-8"))
-            doc["metadata"] = meta
-            write_text_atomic(files["json"], json.dumps(doc, separators=(",", ":"), allow_nan=False))
+            files = write_all(scenario.robot, samples, meta, tmp)
             out.mkdir(parents=True, exist_ok=True)
             for kind, f in files.items():
                 dst = out / FsPath(f).name
@@ -202,10 +243,11 @@ def time_and_export(scenario: Scenario, path: Path, method: str, out_dir, rate: 
         shutil.rmtree(tmp, ignore_errors=True)
         if not written and not existed and out.exists() and not any(out.iterdir()):
             out.rmdir()  # nothing exported: leave no empty directory behind
+    export_time = tv.sample_time + time.perf_counter() - t0
     if ver.ok:
         msg = f"{rep.summary()}; verified ({ver.checked} points); wrote {out}/trajectory.csv|json|yaml"
     elif force:
         msg = f"{rep.summary()}; VERIFICATION FAILED ({len(ver.violations)} violations), written anyway (--force)"
     else:
         msg = f"{rep.summary()}; VERIFICATION FAILED ({len(ver.violations)} violations): nothing written"
-    return ExportReport(ver.ok, method, rep, ver, written, export_time, verify_time, len(samples), msg, geo_info)
+    return ExportReport(ver.ok, method, rep, ver, written, export_time, tv.verify_time, len(samples), msg, geo_info)

@@ -332,3 +332,32 @@ def verify_trajectory(scenario: Scenario, traj: ExportedTrajectory, options: Ver
 def verify_file(path, scenario: Scenario, options: VerifyOptions | None = None) -> VerifyReport:
     """Read and check an exported trajectory file (.json or .csv)."""
     return verify_trajectory(scenario, load_trajectory(path, scenario.robot), options)
+
+
+def exported_in_memory(robot, samples, metadata: dict | None = None,
+                       source: str = "trajectory (in memory)") -> ExportedTrajectory:
+    """What :func:`load_trajectory` reads back from the ``trajectory.json`` the export writes
+    for ``samples`` (:class:`planner.timing.samples.TrajectorySamples`, SI units) and
+    ``metadata``, without the file: the JSON's columns and accelerations
+    (:mod:`planner.export.table`), assembled and checked by the reader's own code; values the
+    JSON writes as null (non-finite) are NaN, as the reader makes them. The JSON keeps every
+    finite float exactly (shortest round-trip decimals), so the arrays are the file's."""
+    from planner.export.reader import _assemble
+    from planner.export.table import extras, table
+
+    def column(values) -> np.ndarray:
+        v = np.array(values, dtype=float)
+        v[~np.isfinite(v)] = np.nan
+        return v
+
+    cols = table(robot, samples)
+    acc = extras(robot, samples)["accelerations"]
+    return _assemble(robot, lambda c: column(cols[c]), source, dict(metadata or {}), lambda c: column(acc[c]))
+
+
+def verify_samples(scenario: Scenario, samples, metadata: dict | None = None, options: VerifyOptions | None = None,
+                   source: str = "trajectory (in memory)") -> VerifyReport:
+    """Check a sampled trajectory before (or without) writing it: the same check as
+    :func:`verify_file` on its exported ``trajectory.json`` (:func:`exported_in_memory`).
+    ``metadata`` supplies the acceleration limits (``limits``) as the file's does."""
+    return verify_trajectory(scenario, exported_in_memory(scenario.robot, samples, metadata, source), options)
