@@ -1,7 +1,10 @@
 """One benchmark run, as a worker process executes it: load the scenario (cached per
 process), plan with :func:`planner.planning.multi_segment.plan_scenario`, measure the path
-(:mod:`planner.bench.metrics`), time it with toppra (:mod:`planner.bench.timing_hook`) and
-return the record (a plain dict, cheap to send back from another process or machine).
+(:mod:`planner.bench.metrics`), time and verify its trajectory as ``mcdpr plan --timing``
+does (:mod:`planner.bench.timing_hook`, unless the benchmark runs without timing) and return
+the record (a plain dict, cheap to send back from another process or machine). The record's
+``solved`` is :func:`planner.bench.metrics.counts_as_solved`; ``planner_solved`` keeps the
+planner's own verdict.
 
 A run never raises for a planner's failure: an unsolved scenario gives ``status='failed'``
 with the planner's reason, a planner that cannot run on the scenario ``'unsupported'``, and
@@ -62,12 +65,15 @@ def _base_record(spec: RunSpec) -> dict:
             "scenario_sha256": spec.scenario_sha256, "planner": spec.planner, "seed": int(spec.seed),
             "time_budget": float(spec.time), "objective": spec.objective,
             "host": socket.gethostname(), "pid": os.getpid(), "python": _platform.python_version(),
-            "scenario_name": None, "status": "error", "solved": False, "verified": None, "verify_problem": "",
+            "scenario_name": None, "status": "error", "planner_solved": False, "solved": False, "verified": None,
+            "verify_problem": "",
             "planning_time": None, "wall_time": None, "metrics_time": None,
             "platform_length": None, "platform_rotation": None, "bases_length": None,
             "margin_min": None, "margin_mean": None, "margin_min_states": None,
             "n_states": 0, "segments": None, "segments_solved": None,
-            "validity_checks": None, "state_checks": None, "toppra_duration": None, "toppra_note": "",
+            "validity_checks": None, "state_checks": None, "timing_method": spec.timing, "trajectory_duration": None,
+            "trajectory_verified": None, "trajectory_violations": None, "trajectory_failure": "",
+            "trajectory_problem": "", "timing_note": "" if spec.timing else "not requested", "timing_time": None,
             "failure": "planner error", "reason": "", "path_file": None}
 
 
@@ -89,7 +95,7 @@ def execute_run(spec: RunSpec, threads: int | None = None) -> dict:
 
 def _run(spec: RunSpec, rec: dict) -> None:
     from planner.bench import metrics
-    from planner.bench.timing_hook import toppra_duration
+    from planner.bench.timing_hook import timed_trajectory
     from planner.errors import InputError
     from planner.planning.multi_segment import plan_scenario
 
@@ -110,7 +116,7 @@ def _run(spec: RunSpec, rec: dict) -> None:
     rec["planning_time"] = float(path.planning_time)
     rec["n_states"] = len(path.states)
     rec["status"] = path.status
-    rec["solved"] = bool(path.ok)
+    rec["planner_solved"] = bool(path.ok)
     rec["reason"] = path.reason
     full, state = metrics.validity_checks(path)
     rec["validity_checks"], rec["state_checks"] = full, state
@@ -128,12 +134,14 @@ def _run(spec: RunSpec, rec: dict) -> None:
         mu = metrics.dense_margins(sc, path, checkers)
         rec["margin_min"], rec["margin_mean"] = float(mu.min()), float(mu.mean())
         rec["margin_min_states"] = float(path.margins.min())
-        if spec.toppra:
-            tr = toppra_duration(sc, path)
-            rec["toppra_duration"], rec["toppra_note"] = tr.duration, tr.note
-        else:
-            rec["toppra_note"] = "not requested"
+        if spec.timing:
+            tr = timed_trajectory(sc, path, spec.timing)
+            rec.update(trajectory_duration=tr.duration, trajectory_verified=tr.verified,
+                       trajectory_violations=tr.violations, trajectory_failure=tr.failure,
+                       trajectory_problem=tr.problem, timing_note=tr.note, timing_time=tr.time)
         rec["metrics_time"] = time.perf_counter() - t1
-    rec["failure"] = metrics.failure_category(path.status, path.reason, rec["verified"])
+    rec["solved"] = metrics.counts_as_solved(rec)
+    rec["failure"] = metrics.failure_category(path.status, path.reason, rec["verified"], rec["trajectory_verified"],
+                                              rec["trajectory_failure"].startswith("timing failed"))
     if spec.save_path:
         rec["path"] = path.to_dict()  # the driver writes it (workers may be other machines)

@@ -1,7 +1,8 @@
 """Per-run measurements of a planned path, computed independently of the planner that made
 it: lengths from the states, the capacity margin re-evaluated densely along the path with
 the fast evaluator, and a re-check of every state and edge with the project's
-:class:`~planner.planning.validity.ValidityChecker` (each segment with its own payload).
+:class:`~planner.planning.validity.ValidityChecker` (each segment with its own payload);
+what counts as solved (:func:`counts_as_solved`) and the failure categories.
 
 Path states are joined by straight edges in configuration space (the planners' edge
 model, :func:`planner.planning.validity.interpolate`), so lengths are polyline lengths.
@@ -94,9 +95,13 @@ def verify_path(scenario: Scenario, path: Path, checkers: SegmentCheckers | None
     return ""
 
 
-#: failure categories (the ``failure_reason`` enum of the OMPL log); the full text is kept
+#: failure categories (the ``failure_reason`` enum of the OMPL log; new ones are appended, so
+#: older logs keep their values); the full text is kept. ``failed verification``: the path's
+#: re-check failed; ``timing failed``: the path could not be timed; ``trajectory failed
+#: verification``: the timed trajectory failed the verifier of ``mcdpr verify``.
 FAILURES = ("none", "time limit", "invalid start", "no valid goal layout", "not converged",
-            "failed verification", "planner error", "other", "unsupported")
+            "failed verification", "planner error", "other", "unsupported", "timing failed",
+            "trajectory failed verification")
 #: OMPL PlannerStatus values (ompl::base::PlannerStatus::StatusType) used for the runs
 STATUS_EXACT, STATUS_TIMEOUT, STATUS_INVALID_START, STATUS_INVALID_GOAL, STATUS_CRASH, STATUS_UNKNOWN = 6, 4, 1, 2, 7, 0
 
@@ -111,26 +116,51 @@ _PATTERNS = (
 )
 
 
-def failure_category(status: str, reason: str, verified: bool | None) -> str:
+def failure_category(status: str, reason: str, verified: bool | None, trajectory_verified: bool | None = None,
+                     timing_failed: bool = False) -> str:
     """One of :data:`FAILURES` for a run (``status`` exact/failed/error, ``reason`` the
-    planner's text, ``verified`` the re-check's verdict)."""
+    planner's text, ``verified`` the path re-check's verdict; with timing, ``timing_failed``
+    the path could not be timed and ``trajectory_verified`` the verifier's verdict on the
+    trajectory). The first failure along planner, re-check, timing, verification is named."""
     if status == "error":
         return "planner error"
     if status == "unsupported":
         return "unsupported"
     if status == "exact":
-        return "none" if verified is not False else "failed verification"
+        if verified is False:
+            return "failed verification"
+        if timing_failed:
+            return "timing failed"
+        if trajectory_verified is False:
+            return "trajectory failed verification"
+        return "none"
     for name, pat in _PATTERNS:
         if pat.search(reason or ""):
             return name
     return "other"
 
 
+def counts_as_solved(record: dict) -> bool:
+    """Whether a run record counts as solved (what the benchmark's success rate, the
+    database's ``solved`` and the figures count): the planner returned an exact path
+    (``planner_solved``), its re-check passed (``verified``) and, when the benchmark times
+    the paths (``timing_method`` set), the trajectory was timed and passed the verifier
+    (``trajectory_verified``). Records written before ``planner_solved`` existed hold the
+    planner's verdict in ``solved``."""
+    planner_ok = record.get("planner_solved", record.get("solved"))
+    if not planner_ok or record.get("verified") is not True:
+        return False
+    if record.get("timing_method"):
+        return record.get("trajectory_verified") is True
+    return True
+
+
 def ompl_status(category: str) -> int:
     """The OMPL PlannerStatus value standing for a failure category."""
     return {"none": STATUS_EXACT, "time limit": STATUS_TIMEOUT, "invalid start": STATUS_INVALID_START,
             "no valid goal layout": STATUS_INVALID_GOAL, "planner error": STATUS_CRASH,
-            "failed verification": STATUS_EXACT}.get(category, STATUS_UNKNOWN)
+            "failed verification": STATUS_EXACT, "timing failed": STATUS_EXACT,
+            "trajectory failed verification": STATUS_EXACT}.get(category, STATUS_UNKNOWN)
 
 
 def validity_checks(path: Path) -> tuple[int | None, int | None]:

@@ -7,7 +7,10 @@ One log per experiment = one scenario at one time budget. OMPL planners are name
 names them (``geometric_RRTConnect``), the scenario-level planners by their own name. Run
 properties (sorted, like OMPL's) are OMPL's standard ones where they apply (``time``,
 ``solved``, ``correct solution``, ``status``, ``solution length``, ``solution
-segments``) plus this project's measurements; see :data:`RUN_PROPERTIES`. Runs of a
+segments``) plus this project's measurements; see :data:`RUN_PROPERTIES`. ``solved`` (what
+Planner Arena's success counts) is the run counting as solved
+(:func:`planner.bench.metrics.counts_as_solved`: with timing, only a trajectory that passed
+verification), ``planner solved`` the planner's own verdict. Runs of a
 planner that cannot run on the scenario (status ``unsupported``) are left out. A value
 that is not available is written empty (NULL in the database).
 """
@@ -19,12 +22,16 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from planner.bench.metrics import FAILURES, ompl_status
+from planner.bench.metrics import FAILURES, counts_as_solved, ompl_status
 from planner.bench.spec import is_ompl
 
 
+def _planner_solved(r: dict):
+    return r.get("planner_solved", r.get("solved"))
+
+
 def _solution_segments(r: dict):
-    return r["n_states"] - 1 if r.get("solved") and r.get("n_states") else None
+    return r["n_states"] - 1 if _planner_solved(r) and r.get("n_states") else None
 
 
 #: (OMPL property "name TYPE", value of a record); the database column is the name with
@@ -36,17 +43,19 @@ RUN_PROPERTIES: tuple[tuple[str, Callable[[dict], object]], ...] = (
     ("margin mean REAL", lambda r: r.get("margin_mean")),                   # mu, mean along the path
     ("margin min REAL", lambda r: r.get("margin_min")),                     # mu, least along the path
     ("margin min states REAL", lambda r: r.get("margin_min_states")),       # mu, least at the path's states
+    ("planner solved BOOLEAN", _planner_solved),                            # the planner returned an exact path
     ("platform length REAL", lambda r: r.get("platform_length")),           # [m]
     ("platform rotation REAL", lambda r: r.get("platform_rotation")),       # [rad]
     ("seed INTEGER", lambda r: r.get("seed")),
     ("segments solved INTEGER", lambda r: r.get("segments_solved")),
     ("solution length REAL", lambda r: r.get("platform_length")),           # = platform length [m]
     ("solution segments INTEGER", _solution_segments),
-    ("solved BOOLEAN", lambda r: r.get("solved")),
+    ("solved BOOLEAN", counts_as_solved),                                   # what users get (see above)
     ("state checks INTEGER", lambda r: r.get("state_checks")),
     ("status ENUM", lambda r: ompl_status(r.get("failure", "other"))),
     ("time REAL", lambda r: r.get("planning_time")),                        # [s], the planner's clock
-    ("toppra duration REAL", lambda r: r.get("toppra_duration")),           # [s]
+    ("trajectory duration REAL", lambda r: r.get("trajectory_duration")),   # [s], timed by timing_method
+    ("trajectory verified BOOLEAN", lambda r: r.get("trajectory_verified")), # passed mcdpr verify's checks
     ("validity checks INTEGER", lambda r: r.get("validity_checks")),
     ("wall time REAL", lambda r: r.get("wall_time")),                       # [s], run and measurements
 )

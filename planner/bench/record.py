@@ -5,15 +5,22 @@ an interrupted benchmark keeps every finished run and never a half-written one.
 Record fields: ``id``, ``scenario`` (key), ``scenario_name``, ``scenario_ref``,
 ``scenario_sha256``, ``planner``, ``seed``, ``time_budget`` [s], ``objective``;
 ``status`` (``exact``, ``failed``, ``unsupported``: the planner cannot run on this
-scenario, ``error``: it raised), ``solved`` (the planner returned an exact path),
-``verified`` (the re-check passed; None when unsolved), ``verify_problem``;
-``planning_time`` [s] (the planner's own clock), ``wall_time`` [s] (the whole run in the
-worker, measurements included), ``platform_length`` [m], ``platform_rotation`` [rad],
-``bases_length`` [m], ``margin_min``/``margin_mean`` (dense along the path),
-``margin_min_states`` (at the path's states as the planner reported them), ``n_states``,
-``segments``, ``segments_solved``, ``validity_checks``, ``state_checks``,
-``toppra_duration`` [s] and ``toppra_note``, ``failure`` (a category of
-:data:`planner.bench.metrics.FAILURES`), ``reason`` (the planner's text), ``host``,
+scenario, ``error``: it raised), ``planner_solved`` (the planner returned an exact path),
+``verified`` (the path's re-check passed; None when unsolved), ``verify_problem``;
+``timing_method`` (cubic, toppra, ruckig, or None when the benchmark does not time paths),
+``trajectory_duration`` [s], ``trajectory_verified`` (the timed trajectory passed the
+verifier of ``mcdpr verify``; None without a trajectory), ``trajectory_violations``,
+``trajectory_failure`` (a short label: ``timing failed: <error>`` or ``verification:
+<violated kinds>``), ``trajectory_problem`` (the error or the first violation),
+``timing_note``, ``timing_time`` [s]; ``solved``: the run counts as solved
+(:func:`planner.bench.metrics.counts_as_solved`: planner solved, re-check passed and, with
+timing, trajectory verified); ``planning_time`` [s] (the planner's own clock), ``wall_time``
+[s] (the whole run in the worker, measurements included), ``platform_length`` [m],
+``platform_rotation`` [rad], ``bases_length`` [m], ``margin_min``/``margin_mean`` (dense
+along the path), ``margin_min_states`` (at the path's states as the planner reported
+them), ``n_states``, ``segments``, ``segments_solved``, ``validity_checks``,
+``state_checks``, ``failure`` (a category of :data:`planner.bench.metrics.FAILURES`),
+``reason`` (the planner's text), ``host``,
 ``pid``, ``python``, ``path_file``.
 """
 
@@ -25,7 +32,7 @@ from pathlib import Path
 
 #: fields that depend on the machine's speed or on where the run ran; every other field is
 #: a function of the run's spec for deterministic planners (RRTConnect, RRT, KPIECE1, ...)
-VOLATILE = ("planning_time", "wall_time", "metrics_time", "host", "pid", "python", "path_file")
+VOLATILE = ("planning_time", "wall_time", "metrics_time", "timing_time", "host", "pid", "python", "path_file")
 
 
 def comparable(record: dict) -> dict:

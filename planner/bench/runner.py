@@ -40,10 +40,20 @@ class BenchOutcome:
     wall_time: float = 0.0
 
 
+_MISSING = object()
+
+
+def _current(rec: dict, spec: RunSpec) -> bool:
+    """``rec`` was made from the same scenario file with the same timing, by a version that
+    records the planner's verdict apart from the solved count (``planner_solved``)."""
+    return (rec.get("scenario_sha256") == spec.scenario_sha256 and "planner_solved" in rec
+            and rec.get("timing_method", _MISSING) == spec.timing)
+
+
 def pending(specs: list[RunSpec], stored: dict[str, dict]) -> list[RunSpec]:
-    """The runs without a stored record made from the same scenario file."""
-    return [s for s in specs
-            if not (s.run_id in stored and stored[s.run_id].get("scenario_sha256") == s.scenario_sha256)]
+    """The runs without a current stored record (:func:`_current`): made from another
+    scenario file, with another timing method, or by an older version (run again)."""
+    return [s for s in specs if not (s.run_id in stored and _current(stored[s.run_id], s))]
 
 
 def run_benchmark(request: BenchRequest, out, executor, progress: bool = True,
@@ -107,8 +117,8 @@ def command_line(request: BenchRequest, out, workers: str = "") -> str:
         parts += ["--seed", str(request.seed)]
     if request.objective != "length":
         parts += ["--objective", request.objective]
-    if not request.toppra:
-        parts.append("--no-toppra")
+    if request.timing != "toppra":
+        parts += ["--timing", request.timing or "none"]
     if request.save_paths:
         parts.append("--save-paths")
     if workers:
@@ -146,6 +156,21 @@ def _write_manifest(out: Path, manifest: dict, request: BenchRequest, total: int
     write_atomic(out / "bench.json", json.dumps({k: manifest[k] for k in order}, indent=1))
 
 
+#: what "solved" (success) means in every report of a benchmark with timing, and without
+SOLVED_MEANING = ("the planner returned an exact path, every state and edge re-checked valid, and the path timed "
+                  "as mcdpr plan --timing does passed the trajectory verifier")
+SOLVED_MEANING_UNTIMED = "the planner returned an exact path and every state and edge re-checked valid (not timed)"
+
+
+def _timing_text(request: BenchRequest) -> str:
+    from planner.timing.pipeline import DEFAULT_RATE
+
+    if not request.timing:
+        return "none (paths not timed)"
+    return (f"{request.timing} at {DEFAULT_RATE:g} Hz (robot file's velocity limits, default acceleration limits, "
+            f"no dynamic constraint), verified as mcdpr verify checks an export; nothing written")
+
+
 def _setup_text(sc, spec_ref: str, sha: str, request: BenchRequest, budget: float, env: dict) -> str:
     return "\n".join([
         f"mcdpr benchmark (mcdpr-planner {env['packages'].get('mcdpr-planner')})",
@@ -154,19 +179,23 @@ def _setup_text(sc, spec_ref: str, sha: str, request: BenchRequest, budget: floa
         f"way-points {len(sc.waypoints)}, payloads per segment {sc.payloads()} kg, margin_min {sc.planning.margin_min:g}",
         f"time budget {budget:g} s: per segment for OMPL planners, per run for iterative/transcription/hybrid",
         f"objective {request.objective} (OMPL planners); seeds {request.seed}..{request.seed + request.runs - 1}",
-        "solved = exact path returned; correct solution = every state and edge re-checked with the validity checker",
+        f"timing: {_timing_text(request)}",
+        "planner solved = exact path returned; correct solution = every state and edge re-checked with the validity "
+        "checker; trajectory verified = the timed trajectory passed the verifier of mcdpr verify",
+        f"solved = {SOLVED_MEANING if request.timing else SOLVED_MEANING_UNTIMED}",
         "time = the planner's planning time; margin min/mean = capacity margin sampled densely along the path",
         f"executor: {env.get('executor')}",
     ])
 
 
 def _common(planner: str, request: BenchRequest, budget: float) -> dict[str, str]:
+    timing = {"timing": request.timing or "none"}
     if is_ompl(planner):
         from planner.planning.ompl_planner import DEFAULT_RANGE
 
         return {"range": f"{DEFAULT_RANGE:g}", "objective": request.objective,
-                "time limit per segment": f"{budget:g}", "simplify": "1"}
-    return {"time limit": f"{budget:g}"}
+                "time limit per segment": f"{budget:g}", "simplify": "1", **timing}
+    return {"time limit": f"{budget:g}", **timing}
 
 
 def write_reports(out, request: BenchRequest, records: list[dict], env: dict | None = None,
@@ -174,7 +203,7 @@ def write_reports(out, request: BenchRequest, records: list[dict], env: dict | N
     """OMPL logs, database, summary and figures of ``records`` (those of ``request``)."""
     from planner.bench.database import build_database, table_counts
     from planner.bench.figures import write_figures
-    from planner.bench.summary import summarize, write_summary
+    from planner.bench.summary import success, summarize, write_summary
     from planner.bench.execute import _scenario
     from planner.bench.spec import file_sha256, portable_ref, resolve_scenario_file
 
@@ -207,11 +236,14 @@ def write_reports(out, request: BenchRequest, records: list[dict], env: dict | N
         files["database"] = build_database(logs, out / "benchmark.db")
         files["tables"] = table_counts(files["database"])
     rows = summarize(records, keys, request.planners, request.times)
-    n_ok = sum(1 for r in records if r.get("solved") and r.get("verified"))
-    pre = (f"{len(records)} runs ({n_ok} successful) of {request.runs} seeds ({request.seed}..."
-           f"{request.seed + request.runs - 1}) x {len(request.planners)} planners x {len(keys)} scenarios x "
-           f"{len(request.times)} budgets. Budget: time limit per segment for OMPL planners, per run for the "
-           f"scenario-level planners. Success: exact path returned and every state and edge re-checked valid. "
+    n_ok = sum(1 for r in records if success(r))
+    n_planner = sum(1 for r in records if r.get("planner_solved", r.get("solved")))
+    solved = SOLVED_MEANING if request.timing else SOLVED_MEANING_UNTIMED
+    pre = (f"{len(records)} runs ({n_ok} successful, {n_planner} solved by the planner) of {request.runs} seeds "
+           f"({request.seed}...{request.seed + request.runs - 1}) x {len(request.planners)} planners x {len(keys)} "
+           f"scenarios x {len(request.times)} budgets. Budget: time limit per segment for OMPL planners, per run for "
+           f"the scenario-level planners. Success (solved): {solved}; planner solved: the planner returned an exact "
+           f"path. Timing: {_timing_text(request)}. "
            f"Times: medians and quartiles of the successful runs' planning times. Lengths, margins: medians over "
            f"the successful runs (min/mean mu sampled densely along the path). Checks: validity checks the "
            f"planner reports (median over all runs). Host {env['host']}, {env['cpu']}, {env['cores']} cores; "

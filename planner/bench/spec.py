@@ -10,6 +10,11 @@ random numbers: planners are compared on the same draws).
 Time budget ``time`` [s]: the OMPL planners' time limit per segment (as ``mcdpr plan
 --time``); the scenario-level planners (iterative, transcription, hybrid) take it as their
 time limit (see :func:`planner.planning.multi_segment.plan_scenario`).
+
+Timing ``timing``: the parametrization (cubic, toppra, ruckig; default toppra) every solved
+path is timed with and whose trajectory is verified, as ``mcdpr plan --timing METHOD`` does
+(:mod:`planner.bench.timing_hook`); None: paths are not timed. A run counts as solved only
+when its trajectory passes (:func:`planner.bench.metrics.counts_as_solved`).
 """
 
 from __future__ import annotations
@@ -18,7 +23,7 @@ import math
 
 import hashlib
 import re
-from dataclasses import asdict, dataclass, field
+from dataclasses import InitVar, asdict, dataclass, field
 from pathlib import Path
 
 from planner.errors import InputError
@@ -80,7 +85,8 @@ def fmt_time(t: float) -> str:
 class RunSpec:
     """One planner run. ``scenario`` a shipped name or an absolute path; ``key`` the short
     name results use (the file stem); ``time`` [s] the budget (see the module docstring);
-    ``scenario_sha256`` the scenario file's hash at the driver (the worker checks it)."""
+    ``scenario_sha256`` the scenario file's hash at the driver (the worker checks it);
+    ``timing`` the parametrization method or None (see the module docstring)."""
 
     scenario: str
     key: str
@@ -89,7 +95,7 @@ class RunSpec:
     time: float
     objective: str = "length"
     scenario_sha256: str = ""
-    toppra: bool = True
+    timing: str | None = "toppra"
     save_path: bool = False
 
     @property
@@ -100,7 +106,8 @@ class RunSpec:
 @dataclass
 class BenchRequest:
     """A benchmark: every planner on every scenario, for every time budget, ``runs`` seeds
-    from ``seed``."""
+    from ``seed``; ``timing`` the parametrization of the solved paths (None: not timed).
+    ``toppra=False`` (older callers) is ``timing=None``."""
 
     scenarios: list[str]
     planners: list[str]
@@ -108,8 +115,13 @@ class BenchRequest:
     times: list[float] = field(default_factory=lambda: [5.0])
     seed: int = 1
     objective: str = "length"
-    toppra: bool = True
+    timing: str | None = "toppra"
     save_paths: bool = False
+    toppra: InitVar[bool | None] = None
+
+    def __post_init__(self, toppra: bool | None) -> None:
+        if toppra is False:
+            self.timing = None
 
     def validate(self) -> "BenchRequest":
         from planner.planning.ompl_planner import OBJECTIVES
@@ -133,6 +145,12 @@ class BenchRequest:
                              f"got {self.seed!r}")
         if self.objective not in OBJECTIVES:
             raise InputError("--objective", "", f"unknown objective {self.objective!r}; choose from {', '.join(OBJECTIVES)}")
+        if self.timing is not None:
+            from planner.timing.pipeline import METHODS
+
+            if self.timing not in METHODS:
+                raise InputError("--timing", "", f"unknown parametrization {self.timing!r}; choose from "
+                                 f"{', '.join(METHODS)} or none")
         keys = [resolve_scenario_file(s).stem for s in self.scenarios]
         if len(set(keys)) != len(keys):
             raise InputError("scenarios", "", f"two scenarios share a file name: {', '.join(keys)}")
@@ -150,7 +168,7 @@ class BenchRequest:
         for s in self.scenarios:
             f = resolve_scenario_file(s)
             scen.append((portable_ref(s), f.stem, file_sha256(f)))
-        return [RunSpec(ref, key, planner, seed, float(t), self.objective, sha, self.toppra, self.save_paths)
+        return [RunSpec(ref, key, planner, seed, float(t), self.objective, sha, self.timing, self.save_paths)
                 for seed in self.seeds for t in self.times for ref, key, sha in scen for planner in self.planners]
 
     def to_dict(self) -> dict:

@@ -1,7 +1,10 @@
 """The summary table of a benchmark: per scenario, time budget and planner the success
-rate (solved and passing the independent re-check), median and quartile planning times of
-the successful runs, median path lengths, margins, validity checks and toppra duration,
-and the failure reasons; as CSV (every column) and Markdown (the readable part)."""
+rate (runs counting as solved, :func:`planner.bench.metrics.counts_as_solved`: the planner
+returned an exact path, the path's re-check passed and, with timing, the timed trajectory
+passed the verifier), the planner's own solved count beside it, median and quartile planning
+times of the successful runs, median path lengths, margins, validity checks and trajectory
+duration, the failure categories, and the timing and verification failures by reason; as CSV
+(every column) and Markdown (the readable part, with a section listing those failures)."""
 
 from __future__ import annotations
 
@@ -12,12 +15,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planner.bench.metrics import counts_as_solved
 from planner.bench.record import write_atomic
 
-COLUMNS = ("scenario", "time_budget", "planner", "runs", "supported", "successes", "success_rate", "unverified",
-           "time_q1", "time_median", "time_q3", "time_median_all", "platform_length_median",
-           "bases_length_median", "margin_min_median", "margin_mean_median", "validity_checks_median",
-           "toppra_duration_median", "toppra_note", "failures", "note")
+COLUMNS = ("scenario", "time_budget", "planner", "runs", "supported", "successes", "success_rate", "planner_solved",
+           "unverified", "trajectory_failures", "trajectory_failure_reasons", "trajectory_example", "time_q1",
+           "time_median", "time_q3", "time_median_all", "platform_length_median", "bases_length_median",
+           "margin_min_median", "margin_mean_median", "validity_checks_median", "trajectory_duration_median",
+           "timing_note", "failures", "note")
 
 
 def _median(values) -> float | None:
@@ -30,9 +35,24 @@ def _quantile(values, q: float) -> float | None:
     return float(np.quantile(v, q)) if v else None
 
 
-def success(r: dict) -> bool:
-    """A run succeeds when the planner returned an exact path and the re-check passed."""
-    return bool(r.get("solved")) and r.get("verified") is True
+#: a run succeeds when it counts as solved (one definition for every report)
+success = counts_as_solved
+
+
+def _planner_solved(r: dict) -> bool:
+    return bool(r.get("planner_solved", r.get("solved")))
+
+
+def _trajectory_failed(r: dict) -> bool:
+    """The planner's path passed its re-check but could not be timed or failed the verifier."""
+    return (_planner_solved(r) and r.get("verified") is True and bool(r.get("timing_method"))
+            and r.get("trajectory_verified") is not True)
+
+
+def _reasons(rs: list[dict]) -> Counter:
+    """Runs whose trajectory failed, by their short reason (``trajectory_failure``)."""
+    return Counter(r.get("trajectory_failure") or "timing failed: no reason recorded" for r in rs
+                   if _trajectory_failed(r))
 
 
 def summarize(records: list[dict], scenarios: list[str], planners: list[str], times: list[float]) -> list[dict]:
@@ -45,12 +65,18 @@ def summarize(records: list[dict], scenarios: list[str], planners: list[str], ti
                 ok = [r for r in rs if success(r)]
                 unsupported = [r for r in rs if r.get("status") == "unsupported"]
                 fails = Counter(r.get("failure", "other") for r in rs if not success(r) and r.get("status") != "unsupported")
-                notes = Counter(r.get("toppra_note", "") for r in ok if r.get("toppra_duration") is None)
+                notes = Counter(r.get("timing_note", "") for r in ok if r.get("timing_note"))
+                tfail = [r for r in rs if _trajectory_failed(r)]
+                reasons = _reasons(rs)
                 row = {
                     "scenario": sc, "time_budget": t, "planner": p, "runs": len(rs),
                     "supported": not (rs and len(unsupported) == len(rs)),
                     "successes": len(ok), "success_rate": (len(ok) / len(rs)) if rs and not unsupported else None,
-                    "unverified": sum(1 for r in rs if r.get("solved") and r.get("verified") is False),
+                    "planner_solved": sum(1 for r in rs if _planner_solved(r)),
+                    "unverified": sum(1 for r in rs if _planner_solved(r) and r.get("verified") is False),
+                    "trajectory_failures": len(tfail),
+                    "trajectory_failure_reasons": "; ".join(f"{k} x{v}" for k, v in reasons.most_common()),
+                    "trajectory_example": next((r.get("trajectory_problem") or "" for r in tfail), ""),
                     "time_q1": _quantile([r["planning_time"] for r in ok], 0.25),
                     "time_median": _median([r["planning_time"] for r in ok]),
                     "time_q3": _quantile([r["planning_time"] for r in ok], 0.75),
@@ -60,8 +86,8 @@ def summarize(records: list[dict], scenarios: list[str], planners: list[str], ti
                     "margin_min_median": _median([r["margin_min"] for r in ok]),
                     "margin_mean_median": _median([r["margin_mean"] for r in ok]),
                     "validity_checks_median": _median([r.get("validity_checks") for r in rs]),
-                    "toppra_duration_median": _median([r.get("toppra_duration") for r in ok]),
-                    "toppra_note": notes.most_common(1)[0][0] if notes else "",
+                    "trajectory_duration_median": _median([r.get("trajectory_duration") for r in ok]),
+                    "timing_note": notes.most_common(1)[0][0] if notes else "",
                     "failures": "; ".join(f"{k} x{v}" for k, v in fails.most_common()),
                     "note": unsupported[0]["reason"] if unsupported else "",
                 }
@@ -83,32 +109,50 @@ def _f(v, fmt: str = ".3g") -> str:
 
 
 def markdown_text(rows: list[dict], title: str = "Benchmark", preamble: str = "") -> str:
+    """The Markdown summary: the table (success = runs counting as solved of all runs; planner
+    = runs the planner solved), then every row's timing and verification failures by reason
+    with the first violation of one of them."""
     lines = [f"# {title}", ""]
     if preamble:
         lines += [preamble.rstrip(), ""]
-    lines += ["| scenario | budget [s] | planner | success | time [s] median (q1-q3) | platform [m] | bases [m] "
-              "| min mu | mean mu | checks | toppra [s] | failures |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines += ["| scenario | budget [s] | planner | success | planner solved | time [s] median (q1-q3) | platform [m] "
+              "| bases [m] | min mu | mean mu | checks | trajectory [s] | failures |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     notes = []
     for r in rows:
         if not r["supported"]:
             note = f"- {r['planner']} on {r['scenario']}: not applicable ({r['note']})"
             if note not in notes:
                 notes.append(note)
-            lines.append(f"| {r['scenario']} | {r['time_budget']:g} | {r['planner']} | n/a | | | | | | | | unsupported |")
+            lines.append(f"| {r['scenario']} | {r['time_budget']:g} | {r['planner']} | n/a | | | | | | | | | "
+                         f"unsupported |")
             continue
         rate = "-" if r["success_rate"] is None else f"{r['successes']}/{r['runs']} ({100 * r['success_rate']:.0f} %)"
         t = "-" if r["time_median"] is None else f"{_f(r['time_median'])} ({_f(r['time_q1'])}-{_f(r['time_q3'])})"
         fails = r["failures"]
-        lines.append(f"| {r['scenario']} | {r['time_budget']:g} | {r['planner']} | {rate} | {t} "
-                     f"| {_f(r['platform_length_median'])} | {_f(r['bases_length_median'])} "
+        lines.append(f"| {r['scenario']} | {r['time_budget']:g} | {r['planner']} | {rate} | {r['planner_solved']} "
+                     f"| {t} | {_f(r['platform_length_median'])} | {_f(r['bases_length_median'])} "
                      f"| {_f(r['margin_min_median'])} | {_f(r['margin_mean_median'])} "
-                     f"| {_f(r['validity_checks_median'], '.0f')} | {_f(r['toppra_duration_median'])} | {fails or '-'} |")
+                     f"| {_f(r['validity_checks_median'], '.0f')} | {_f(r['trajectory_duration_median'])} "
+                     f"| {fails or '-'} |")
     if notes:
         lines += ["", *notes]
-    toppra = {r["toppra_note"] for r in rows if r["toppra_note"]}
-    if toppra:
-        lines += ["", "toppra duration not available: " + "; ".join(sorted(toppra))]
+    failed = [r for r in rows if r.get("trajectory_failures")]
+    lines += ["", "## Timing and verification failures", ""]
+    if failed:
+        lines += ["Runs whose path the planner solved and the re-check passed, but whose trajectory could not be "
+                  "timed or failed the verifier (counted unsolved), by reason (the violated checks), with the first "
+                  "violation of one run:", ""]
+        for r in failed:
+            ex = f"; e.g. `{r['trajectory_example']}`" if r["trajectory_example"] else ""
+            lines.append(f"- {r['scenario']}, {r['time_budget']:g} s, {r['planner']}: {r['trajectory_failures']} of "
+                         f"{r['planner_solved']} planner-solved runs: {r['trajectory_failure_reasons']}{ex}")
+    else:
+        lines.append("None: every run whose path passed the re-check was timed and its trajectory passed the verifier "
+                     "(or the benchmark did not time the paths).")
+    timing = {r["timing_note"] for r in rows if r["timing_note"]}
+    if timing:
+        lines += ["", "Timing notes: " + "; ".join(sorted(timing))]
     return "\n".join(lines) + "\n"
 
 

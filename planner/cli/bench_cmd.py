@@ -30,7 +30,10 @@ def register(sub) -> None:
     p.add_argument("--workers", type=int, default=1, metavar="K", help="local worker processes (default 1: this process)")
     p.add_argument("--cluster", metavar="tcp://HOST:PORT", help="send the runs to this Dask scheduler instead")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory, e.g. results/bench/NAME")
-    p.add_argument("--no-toppra", action="store_true", help="do not time-parametrize the paths")
+    p.add_argument("--timing", default=None, choices=("toppra", "cubic", "ruckig", "none"),
+                   help="time every solved path with this method and verify the trajectory as mcdpr plan --timing "
+                   "does; a run counts as solved only when it passes (default toppra; none: paths not timed)")
+    p.add_argument("--no-toppra", action="store_true", help="same as --timing none")
     p.add_argument("--save-paths", action="store_true", help="also write each run's path.json under DIR/paths")
     p.add_argument("--quiet", action="store_true", help="no progress line")
     p.set_defaults(func=run)
@@ -56,9 +59,13 @@ def request_from_args(args):
     from planner.bench.spec import BenchRequest
 
     planners = [p.strip() for p in str(args.planners).split(",") if p.strip()]
+    timing = getattr(args, "timing", None)
+    if args.no_toppra and timing not in (None, "none"):
+        raise InputError("--no-toppra", "", f"means --timing none, but --timing {timing} is given")
+    timing = None if args.no_toppra or timing == "none" else (timing or "toppra")
     return BenchRequest(scenarios=list(args.scenarios) or list(DEFAULT_SCENARIOS), planners=planners,
                         runs=args.runs, times=parse_times(args.time), seed=args.seed, objective=args.objective,
-                        toppra=not args.no_toppra, save_paths=args.save_paths).validate()
+                        timing=timing, save_paths=args.save_paths).validate()
 
 
 def run(args) -> int:
@@ -80,8 +87,11 @@ def run(args) -> int:
         print(f"mcdpr bench: interrupted; finished runs are kept in {out}/runs, start the same command again to "
               f"resume", file=sys.stderr)
         return 130
-    ok = sum(1 for r in res.records if r.get("solved") and r.get("verified"))
+    from planner.bench.summary import success
+
+    ok = sum(1 for r in res.records if success(r))
     n_ids = len(request.run_specs())
+    timed = "" if request.timing is None else f" (trajectory timed by {request.timing} and verified)"
     print(f"{len(res.records)} of {n_ids} runs stored in {out} ({res.executed} run now, {res.skipped} kept); "
-          f"{ok} successful; wrote {out}/summary.md, {out}/benchmark.db, {out}/figures/")
+          f"{ok} successful{timed}; wrote {out}/summary.md, {out}/benchmark.db, {out}/figures/")
     return 0

@@ -49,16 +49,19 @@ def test_database_has_planner_arena_tables_and_one_row_per_run(bench):
     # every row is one stored record: match by experiment, planner and seed
     rows = con.execute(
         "SELECT experiments.name, plannerConfigs.name, runs.seed, runs.solved, runs.time, runs.margin_min, "
-        "runs.platform_length, runs.validity_checks, runs.correct_solution, runs.status, runs.failure_reason "
+        "runs.platform_length, runs.validity_checks, runs.correct_solution, runs.status, runs.failure_reason, "
+        "runs.planner_solved, runs.trajectory_verified, runs.trajectory_duration "
         "FROM runs JOIN experiments ON runs.experimentid = experiments.id "
         "JOIN plannerConfigs ON runs.plannerid = plannerConfigs.id").fetchall()
     seen = set()
-    for exp, planner, seed, solved, t, mu, length, checks, correct, status, failure in rows:
+    for exp, planner, seed, solved, t, mu, length, checks, correct, status, failure, psolved, tver, tdur in rows:
         key = (exp.split("_t")[0], planner.replace("geometric_", ""), seed)
         assert key not in seen
         seen.add(key)
         rec = next(r for r in ran if (r["scenario"], r["planner"], r["seed"]) == key)
-        assert bool(solved) == rec["solved"]
+        assert bool(solved) == rec["solved"] and bool(psolved) == rec["planner_solved"]
+        assert tver == (None if rec["trajectory_verified"] is None else int(rec["trajectory_verified"]))
+        assert (tdur is None) == (rec["trajectory_duration"] is None)
         assert t == pytest.approx(rec["planning_time"], rel=1e-12)
         assert (mu is None) == (rec["margin_min"] is None)
         if mu is not None:
@@ -68,7 +71,7 @@ def test_database_has_planner_arena_tables_and_one_row_per_run(bench):
         assert correct == (None if rec["verified"] is None else int(rec["verified"]))
         assert FAILURES[failure] == rec["failure"]
         assert status == ompl_status(rec["failure"])
-        assert (status == 6) == rec["solved"]
+        assert (status == 6) == rec["planner_solved"]  # OMPL's status is the planner's
     assert len(seen) == len(ran)
     con.close()
 
@@ -76,7 +79,7 @@ def test_database_has_planner_arena_tables_and_one_row_per_run(bench):
 def test_rrtconnect_runs_solved_and_verified(bench):
     _, out, res = bench
     rrt = [r for r in res.records if r["planner"] == "RRTConnect"]
-    assert rrt and all(r["solved"] and r["verified"] for r in rrt)
+    assert rrt and all(r["solved"] and r["verified"] and r["trajectory_verified"] for r in rrt)
     for r in rrt:
         assert r["margin_min"] >= 0 and r["margin_mean"] >= r["margin_min"]
         assert r["platform_length"] > 0 and r["validity_checks"] > 0

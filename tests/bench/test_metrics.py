@@ -4,14 +4,12 @@ states, failure categories, the toppra hook."""
 
 from __future__ import annotations
 
-import sys
-import types
-
 import numpy as np
 import pytest
 
 from planner.bench import metrics
-from planner.bench.timing_hook import duration_after_toppra, toppra_duration
+from planner.bench.timing_hook import duration_after_toppra, timed_trajectory
+from planner.errors import InputError
 from planner.planning.multi_segment import plan_scenario
 from planner.planning.path import Path, PathState
 from planner.scenario import load_scenario
@@ -60,9 +58,13 @@ def test_dense_margins(planar):
     assert mu[0] == pytest.approx(chk.margin(path.states[0].config))
 
 
-@pytest.mark.parametrize("status, reason, verified, expected", [
+_CATEGORIES = [  # (status, reason, verified, expected[, trajectory_verified, timing_failed])
     ("exact", "", True, "none"),
     ("exact", "", False, "failed verification"),
+    ("exact", "", True, "none", True, False),
+    ("exact", "", True, "trajectory failed verification", False, False),
+    ("exact", "", True, "timing failed", None, True),
+    ("exact", "", False, "failed verification", False, True),  # the first failure is named
     ("failed", "segment 3 of 3: segment to way-point 3: BITstar found no path in 1 s (Timeout)", None, "time limit"),
     ("failed", "segment 1 of 2: segment to way-point 1: start configuration is invalid (collision: x)", None, "invalid start"),
     ("failed", "segment 1 of 2: way-point 1: no valid layout: the greedy base search ended", None, "no valid goal layout"),
@@ -70,47 +72,43 @@ def test_dense_margins(planar):
     ("failed", "something else", None, "other"),
     ("error", "ValueError: x", None, "planner error"),
     ("unsupported", "a point2 platform is not supported", None, "unsupported"),
-])
-def test_failure_categories(status, reason, verified, expected):
-    assert metrics.failure_category(status, reason, verified) == expected
+]
 
 
-def test_toppra_hook_with_planner_timing(planar):
-    """The real planner.timing: a duration of at least the slowest joint's distance over its
-    speed limit (the platform moves ~4.5 m; cable speeds are limited)."""
+@pytest.mark.parametrize("status, reason, verified, expected, trajectory_verified, timing_failed",
+                         [(*c, *(None, False)[len(c) - 4:]) for c in _CATEGORIES])
+def test_failure_categories(status, reason, verified, expected, trajectory_verified, timing_failed):
+    assert metrics.failure_category(status, reason, verified, trajectory_verified, timing_failed) == expected
+
+
+def test_timing_hook_with_planner_timing(planar):
+    """The real planner.timing: a verified trajectory with a duration of at least the slowest
+    joint's distance over its speed limit (the platform moves ~4.5 m; cable speeds are limited)."""
     sc, path = planar
-    r = toppra_duration(sc, path)
-    assert r.duration is not None, r.note
+    r = timed_trajectory(sc, path, "toppra")
+    assert r.duration is not None and r.verified is True and r.ok, r.problem
+    assert r.failure == r.problem == "" and r.violations == 0
+    assert duration_after_toppra(sc, path) == r.duration  # deterministic
     bases = np.array([s.bases for s in path.states])
     base_speed = min(b.speed for b in sc.robot.bases)
     moved = float(np.linalg.norm(np.diff(bases[:, :, :2], axis=0), axis=2).sum(axis=0).max())
     assert r.duration >= moved / base_speed - 1e-9
 
 
-def test_toppra_hook(planar, monkeypatch):
+def test_timing_hook_failures(planar, monkeypatch):
+    """A path that cannot be timed is a result with its reason, not an exception."""
+    import planner.timing.pipeline as pipeline
+
     sc, path = planar
-    def fake_time_path(scenario, p, method):
-        traj = types.SimpleNamespace(duration=12.5 if method == "toppra" else -1.0)
-        return traj, None, types.SimpleNamespace(failures=[])
 
-    fake = types.ModuleType("planner.timing")
-    fake.time_path = fake_time_path
-    monkeypatch.setitem(sys.modules, "planner.timing", fake)
-    assert duration_after_toppra(sc, path) == 12.5
-    failing = types.ModuleType("planner.timing")
-
-    def boom(scenario, p, method):
+    def boom(*args, **kwargs):
         raise RuntimeError("infeasible")
 
-    failing.time_path = boom
-    monkeypatch.setitem(sys.modules, "planner.timing", failing)
-    r = toppra_duration(sc, path)
-    assert r.duration is None and "infeasible" in r.note
-    monkeypatch.setitem(sys.modules, "planner.timing", types.ModuleType("planner.timing"))  # no time_path
-    r = toppra_duration(sc, path)
-    assert r.duration is None and "interface" in r.note
-    monkeypatch.setitem(sys.modules, "planner.timing", None)  # no timing package at all
-    r = toppra_duration(sc, path)
-    assert r.duration is None and "not available" in r.note
+    monkeypatch.setattr(pipeline, "time_path", boom)
+    r = timed_trajectory(sc, path, "cubic")
+    assert r.duration is None and r.verified is None and not r.ok
+    assert r.failure == "timing failed: RuntimeError: infeasible" and r.problem == "RuntimeError: infeasible"
     unsolved = Path(path.robot, path.scenario, path.planner, 1, 0.0, status="failed")
-    assert toppra_duration(sc, unsolved).note == "no solved path"
+    assert timed_trajectory(sc, unsolved).problem == "no solved path"
+    with pytest.raises(InputError, match="unknown parametrization"):
+        timed_trajectory(sc, path, "quintic")
