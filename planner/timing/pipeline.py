@@ -30,7 +30,8 @@ from planner.timing.report import TimingReport
 from planner.timing.trajectory import Trajectory
 
 METHODS = ("cubic", "toppra", "ruckig")
-#: export rate [Hz] when none is given (``mcdpr plan --timing``, ``mcdpr time``, ``mcdpr bench``)
+#: export rate [Hz] of time_and_verify / time_and_export when none is given (what ``mcdpr bench``
+#: verifies at; ``mcdpr plan --timing`` and ``mcdpr time`` default to the same 100 Hz)
 DEFAULT_RATE = 100.0
 #: export rates [Hz] accepted (controllers run at 1 Hz to 10 kHz; below 1 Hz the samples
 #: no longer describe the motion between rest-to-rest pieces)
