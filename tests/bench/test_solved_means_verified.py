@@ -3,11 +3,12 @@ the planner's path passes its re-check and the trajectory timed from it, as ``mc
 --timing`` times it, passes the verifier; the planner's own verdict is kept beside it, and
 the summary lists the timing and verification failures by reason.
 
-The failing trajectory is made by the real verifier on the real trajectory, with one
-violation added to its report (the same path then differs only in the verdict), or by a
-real timing failure (the geometric stage raising); the in-memory verification the
-benchmark uses is checked against ``mcdpr verify``'s check of the exported file, on a
-trajectory that passes and on one that violates the margin."""
+Failing trajectories: a real one (RRTConnect, mopick_iterative, seed 8: the path passes
+its re-check, the toppra trajectory dips below margin_min), the real verifier's report with
+one violation added (the same path then differs only in the verdict), and a timing failure
+(the geometric stage raising). The in-memory verification the benchmark uses is checked
+against ``mcdpr verify``'s check of the exported file, on a trajectory that passes and on
+one that violates the margin."""
 
 from __future__ import annotations
 
@@ -188,3 +189,23 @@ def test_in_memory_verification_is_the_exported_files(tmp_path, margin_min):
     assert mem.verification.checked == disk.checked and mem.verification.worst == disk.worst
     if margin_min is not None:
         assert {v.kind for v in disk.violations} >= {"margin"}
+
+
+def test_real_trajectory_failure_is_unsolved_as_mcdpr_plan_timing_refuses_it(tmp_path):
+    """No patch: RRTConnect's path for seed 8 on mopick_iterative passes the path's re-check
+    (every state and edge >= margin_min), but the toppra trajectory along its smoothed pieces
+    dips below margin_min near t = 71.7 s (found by the shipped benchmark). ``mcdpr plan
+    --timing toppra`` refuses to export it, and the benchmark counts the run unsolved with
+    the same first violation."""
+    from planner.bench import RunSpec, execute_run
+    from planner.planning.multi_segment import plan_scenario
+
+    rec = execute_run(RunSpec("mopick_iterative", "mopick_iterative", "RRTConnect", 8, 3.0))
+    assert rec["planner_solved"] and rec["verified"] and rec["verify_problem"] == ""
+    assert rec["trajectory_verified"] is False and rec["solved"] is False
+    assert rec["failure"] == "trajectory failed verification" and rec["trajectory_failure"] == "verification: margin"
+    sc = scenario("mopick_iterative")
+    exp = time_and_export(sc, plan_scenario(sc, "RRTConnect", 3.0, 8), "toppra", tmp_path / "plan")
+    assert not exp.ok and exp.files == {} and not (tmp_path / "plan").exists()
+    assert rec["trajectory_problem"] == exp.verification.lines(1)[0]
+    assert rec["trajectory_duration"] == exp.timing.duration
