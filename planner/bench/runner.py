@@ -105,7 +105,8 @@ def run_benchmark(request: BenchRequest, out, executor, progress: bool = True,
     outcome = BenchOutcome(executed, len(specs) - len(todo), records, wall_time=time.perf_counter() - t0)
     if report:
         ran = [i for i in manifest["invocations"] if i.get("executed")]
-        outcome.files = write_reports(out, request, records, ran[-1]["environment"] if ran else env, title or out.name)
+        last = {**ran[-1]["environment"], "load_average_end": ran[-1].get("load_average_end")} if ran else env
+        outcome.files = write_reports(out, request, records, last, title or out.name)
     return outcome
 
 
@@ -169,6 +170,16 @@ def _timing_text(request: BenchRequest) -> str:
         return "none (paths not timed)"
     return (f"{request.timing} at {DEFAULT_RATE:g} Hz (robot file's velocity limits, default acceleration limits, "
             f"no dynamic constraint), verified as mcdpr verify checks an export; nothing written")
+
+
+def _load_text(env: dict) -> str:
+    """The machine's load (1-minute average) when the last runs started and ended: planners
+    stopped by their time limit solve fewer runs on a busy machine."""
+    start, end = env.get("load_average"), env.get("load_average_end")
+    if not start:
+        return ""
+    text = f"; load average (1 min) {start[0]:g} when the last runs started"
+    return text + (f", {end[0]:g} when they ended" if end else "")
 
 
 def _setup_text(sc, spec_ref: str, sha: str, request: BenchRequest, budget: float, env: dict) -> str:
@@ -247,7 +258,7 @@ def write_reports(out, request: BenchRequest, records: list[dict], env: dict | N
            f"Times: medians and quartiles of the successful runs' planning times. Lengths, margins: medians over "
            f"the successful runs (min/mean mu sampled densely along the path). Checks: validity checks the "
            f"planner reports (median over all runs). Host {env['host']}, {env['cpu']}, {env['cores']} cores; "
-           f"{env.get('executor')}.\n\nRegenerate (resumes; delete the directory to start over): "
+           f"{env.get('executor')}{_load_text(env)}.\n\nRegenerate (resumes; delete the directory to start over): "
            f"`{env.get('command') or command_line(request, out)}`")
     files["summary"] = write_summary(out, rows, f"Benchmark {title}", pre)
     files["figures"] = write_figures(out, records, keys, request.planners, request.times)

@@ -89,6 +89,7 @@ def test_verified_run_counts_solved(verified_bench):
     md = (out / "summary.md").read_text()
     assert "| planar_2base | 0.5 | RRTConnect | 2/2 (100 %) | 2 |" in md
     assert "## Timing and verification failures\n\nNone:" in md
+    assert "load average (1 min) " in md and " when they ended" in md  # a busy machine solves fewer in time
 
 
 def test_run_whose_trajectory_fails_verification_is_unsolved(monkeypatch, tmp_path, verified_bench):
