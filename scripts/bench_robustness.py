@@ -83,24 +83,22 @@ def run_group(rooms: list[Path], planners: list[str], budget: float, out: Path, 
     if not planners or not rooms:
         return []
     req = BenchRequest(scenarios=[str(r) for r in rooms], planners=planners, runs=runs, times=[budget], seed=1,
-                       toppra=True, save_paths=True)
+                       timing="toppra", save_paths=True)
     outcome = run_benchmark(req, out, LocalExecutor(workers), progress=True, report=False)
     return outcome.records
 
 
 def success(rec: dict) -> bool:
-    """The planner returned a path and the independent re-check accepted it."""
-    return bool(rec.get("solved")) and rec.get("verified") is True
+    """The planner returned a path and the benchmark's independent re-check accepted it
+    (before timing)."""
+    return bool(rec.get("planner_solved", rec.get("solved"))) and rec.get("verified") is True
 
 
 def timed_ok(rec: dict) -> bool | None:
-    """Whether the success's toppra trajectory passed verification (None: not a success,
-    or the benchmark did not record it)."""
+    """Whether a success's toppra trajectory passed verification (None: not a success)."""
     if not success(rec):
         return None
-    if "trajectory_verified" in rec:
-        return bool(rec["trajectory_verified"])
-    return rec.get("toppra_duration") is not None and not rec.get("toppra_note")
+    return bool(rec.get("trajectory_verified"))
 
 
 def _median(values):
@@ -176,11 +174,13 @@ def main(argv=None) -> int:
         timed = [timed_ok(r) for r in ok]
         fails = Counter(f"{r.get('failure')}: {(r.get('reason') or r.get('verify_problem') or '')[:90]}"
                         for r in recs if not success(r))
+        fails.update(f"timing/verification: {r.get('trajectory_failure')}: {(r.get('trajectory_problem') or '')[:90]}"
+                     for r in recs if timed_ok(r) is False)
         rows.append({
             "planner": planner, "budget_s": args.ompl_time if planner in ompl else args.scenario_time,
             "budget_per": "segment" if planner in ompl else "scenario",
             "rooms": len(recs), "solved": len(ok), "rate": len(ok) / len(recs) if recs else None,
-            "planner_says_solved": sum(1 for r in recs if r.get("solved")),
+            "planner_says_solved": sum(1 for r in recs if r.get("planner_solved", r.get("solved"))),
             "timed_verified": sum(1 for t in timed if t), "timed_failed": sum(1 for t in timed if t is False),
             "median_time_s": _median(r["planning_time"] for r in ok),
             "median_platform_length_m": _median(r["platform_length"] for r in ok),
@@ -193,7 +193,8 @@ def main(argv=None) -> int:
 
     runs_csv = io.StringIO()
     cols = ["scenario", "planner", "solved", "verified", "planning_time", "platform_length", "bases_length",
-            "smoothness", "clearance", "margin_min", "toppra_duration", "trajectory_verified", "failure", "reason"]
+            "smoothness", "clearance", "margin_min", "trajectory_duration", "trajectory_verified", "trajectory_problem",
+            "failure", "reason"]
     w = csv.writer(runs_csv)
     w.writerow(cols)
     for r in sorted(records, key=lambda r: (r["scenario"], r["planner"])):

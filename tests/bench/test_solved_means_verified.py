@@ -192,21 +192,30 @@ def test_in_memory_verification_is_the_exported_files(tmp_path, margin_min):
         assert {v.kind for v in disk.violations} >= {"margin"}
 
 
-def test_real_trajectory_failure_is_unsolved_as_mcdpr_plan_timing_refuses_it(tmp_path):
-    """No patch: RRTConnect's path for seed 8 on mopick_iterative passes the path's re-check
-    (every state and edge >= margin_min), but the toppra trajectory along its smoothed pieces
-    dips below margin_min near t = 71.7 s (found by the shipped benchmark). ``mcdpr plan
-    --timing toppra`` refuses to export it, and the benchmark counts the run unsolved with
-    the same first violation."""
-    from planner.bench import RunSpec, execute_run
-    from planner.planning.multi_segment import plan_scenario
+RECORDED = Path(__file__).parent / "data" / "mopick_iterative_rrtconnect_s8_84a1a5f.path.json"
 
-    rec = execute_run(RunSpec("mopick_iterative", "mopick_iterative", "RRTConnect", 8, 3.0))
-    assert rec["planner_solved"] and rec["verified"] and rec["verify_problem"] == ""
-    assert rec["trajectory_verified"] is False and rec["solved"] is False
-    assert rec["failure"] == "trajectory failed verification" and rec["trajectory_failure"] == "verification: margin"
+
+def test_recorded_trajectory_failure_is_unsolved_as_mcdpr_plan_timing_refuses_it(tmp_path, monkeypatch):
+    """Recorded case: RRTConnect's path for seed 8 on mopick_iterative at 84a1a5f (its edges
+    checked with the bases' yaws held) passed the planner's checks, but its toppra
+    trajectory dips to margin 0.481 < 0.5 (found by the shipped benchmark). The benchmark,
+    given that path, counts the run unsolved; ``mcdpr plan --timing toppra`` refuses to
+    export it, with the same first violation; today's planner, same seed, gives a path
+    that passes everything."""
+    from planner.bench import RunSpec, execute_run
+    from planner.planning import multi_segment
+    from planner.planning.path import load_path
+
     sc = scenario("mopick_iterative")
-    exp = time_and_export(sc, plan_scenario(sc, "RRTConnect", 3.0, 8), "toppra", tmp_path / "plan")
+    old = load_path(RECORDED)
+    fresh = multi_segment.plan_scenario
+    monkeypatch.setattr(multi_segment, "plan_scenario", lambda *a, **k: old)
+    rec = execute_run(RunSpec("mopick_iterative", "mopick_iterative", "RRTConnect", 8, 3.0))
+    assert rec["planner_solved"] and rec["solved"] is False
+    assert rec["trajectory_verified"] is False and rec["trajectory_failure"] == "verification: margin"
+    exp = time_and_export(sc, old, "toppra", tmp_path / "plan")
     assert not exp.ok and exp.files == {} and not (tmp_path / "plan").exists()
     assert rec["trajectory_problem"] == exp.verification.lines(1)[0]
-    assert rec["trajectory_duration"] == exp.timing.duration
+    monkeypatch.setattr(multi_segment, "plan_scenario", fresh)
+    now = execute_run(RunSpec("mopick_iterative", "mopick_iterative", "RRTConnect", 8, 3.0))
+    assert now["planner_solved"] and now["verified"] and now["trajectory_verified"] and now["solved"]
