@@ -118,10 +118,21 @@ def run(args) -> int:
     out = FsPath(args.out)
     out.mkdir(parents=True, exist_ok=True)
     path.to_json(out / "path.json")
+    written = [out / "path.json"]
     if not getattr(args, "no_figures", False) and path.states:
         plot_plan(sc, path, out / "plan.png")
         plot_margin(sc, path, out / "margin.png")
-    if path.ok and args.timing is not None:
+        written += [out / "plan.png", out / "margin.png"]
+    files = ", ".join(str(f) for f in written)
+    if not path.ok:
+        print(f"{sc.name}: {path.planner} seed {path.seed}: FAILED after {path.planning_time:.2f} s: {path.reason}; "
+              f"wrote {files}")
+        return 1
+    mu = path.margins
+    print(f"{sc.name}: {path.planner} seed {path.seed}: {len(sc.waypoints)} way-points, {len(path.states)} states "
+          f"in {path.planning_time:.2f} s; min margin {mu.min():.3f} (>= {sc.planning.margin_min:g})"
+          f"{_repairs(path)}; wrote {files}")
+    if args.timing is not None:
         from planner.timing import time_and_export
 
         rep = time_and_export(sc, path, args.timing, FsPath(args.export or args.out), rate=rate,
@@ -131,14 +142,7 @@ def run(args) -> int:
             for line in rep.verification.lines()[:20]:
                 print(f"  {line}")
             return 1
-    if path.ok:
-        mu = path.margins
-        print(f"{sc.name}: {path.planner} seed {path.seed}: {len(sc.waypoints)} way-points, {len(path.states)} states "
-              f"in {path.planning_time:.2f} s; min margin {mu.min():.3f} (>= {sc.planning.margin_min:g})"
-              f"{_repairs(path)}; wrote {out}/path.json")
-        return 0
-    print(f"{sc.name}: {path.planner} seed {path.seed}: FAILED after {path.planning_time:.2f} s: {path.reason}; wrote {out}/path.json")
-    return 1
+    return 0
 
 
 def _ipopt_progress(iteration: int, objective: float, seconds: float) -> None:

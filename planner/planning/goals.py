@@ -64,7 +64,8 @@ def goal_vectors(problem: PlanningProblem, smap: StateSpaceMap, checker: Validit
             verdict = chk.explain(smap.vector_to_config(v))
             if not verdict.valid:
                 raise NoValidLayout(f"{label} has no valid base layout: the pinned layout is invalid "
-                                    f"{_with_load(chk, checker, after)}({verdict.reason}: {verdict.detail})")
+                                    f"{_with_load(chk, checker, after)}({verdict.reason}: {verdict.detail}); "
+                                    "try another pinned layout or none (the planner then searches one)")
         return [v]
 
     coords = robot.platform.model.pose_coords
@@ -178,7 +179,8 @@ def goal_vectors(problem: PlanningProblem, smap: StateSpaceMap, checker: Validit
         common = ", ".join(f"{r} ({n})" for r, n in reasons.most_common(3))
         ex = "; ".join(f"{r}: {d}" for r, d in examples.items() if d)[:300]
         raise NoValidLayout(f"{label} has no valid base layout (platform {target.tolist()}): {tried} layouts tried; "
-                            f"failures among the first checked: {common}" + (f" (e.g. {ex})" if ex else ""))
+                            f"failures among the first checked: {common}" + (f" (e.g. {ex})" if ex else "")
+                            + f"; try a lower margin_min, moving the way-point, or pinning a layout ({label}: bases)")
     return pool
 
 

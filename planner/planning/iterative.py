@@ -74,6 +74,17 @@ Choices where the thesis is silent or ambiguous (most are options of
   and excludes failing nodes until the path passes. ``extra`` records which search gave
   each segment's path (``platform_search``: greedy or lattice).
 
+* **Sampled layouts** (``sampled_layouts``, default 6; 0 keeps the thesis' algorithm): the
+  greedy base search (Algorithm 1) is local. On rooms where the way-point lies far from the
+  start layout's reach it stops at once ("mu stopped rising, 0 iterations": every step of
+  every base lowers a deeply negative mu). When it ends at a layout that cannot serve the
+  way-point, or when no platform path exists over its base paths, the planner takes valid
+  layouts for the way-point (both payloads) from the OMPL planners' goal search
+  (:func:`planner.planning.goals.goal_vectors`), nearest the start layout first, and runs
+  smoothing and phase 2 over the straight base paths to each, until one succeeds.
+  ``extra`` records which gave each segment (``layout_source``: greedy, pinned or sampled
+  layout k).
+
 A segment fails (a Path with status ``failed``, the states planned so far, and a reason
 naming the way-point) when its start is invalid; when the greedy search ends at a layout
 that is invalid with the platform at the way-point ("no valid layout", with the stopping
@@ -140,6 +151,7 @@ class IterativeOptions:
     lattice_step: float = 0.04  # lattice spacing of the fallback [m]
     corridor: float = 1.0  # how far the lattice extends around start and goal [m]
     binding: bool = True  # name the binding constraints of every state (capacity_margin)
+    sampled_layouts: int = 6  # departure: layouts from the goal search tried when the greedy fails (0: thesis)
     max_combinations: int = 2_000_000  # largest grid product evaluated in one step
 
     @staticmethod
@@ -840,7 +852,7 @@ def plan_segment(scenario: Scenario, k: int, start: Configuration, checker: Vali
                            f"{np.asarray(start.platform).size}")
     v = checker.explain(start)
     if not v.valid:
-        return done(False, f"{label}: the segment's start is invalid ({v.reason}: {v.detail})")
+        return done(False, f"{label}: the segment's start is invalid ({v.reason}: {v.detail}); try a lower margin_min")
     start_bases = np.array(start.bases, dtype=float)
 
     # ---- phase 1
@@ -865,31 +877,95 @@ def plan_segment(scenario: Scenario, k: int, start: Configuration, checker: Vali
     stats["mu_history"] = [float(x) if np.isfinite(x) else None for x in search.scores]
     stats["phase1_time"] = _time.perf_counter() - t0
     if search.stop.startswith("time limit"):
-        return done(False, f"{label}: time limit reached in the base search ({len(layouts) - 1} iterations)")
+        return done(False, f"{label}: time limit reached in the base search ({len(layouts) - 1} iterations); "
+                           "try more time (--time) or an OMPL planner (--planner RRTConnect)")
+    fail1 = _final_layout_problem(checker, after, target, layouts, search, label)
+    if _time.perf_counter() > deadline:
+        return done(False, f"{label}: time limit reached after the base search; try more time (--time)")
+    candidates = [] if fail1 else [(layouts, "greedy" if wp.bases is None else "pinned")]
+    if wp.bases is None and opts.sampled_layouts > 0:
+        candidates.append((None, "sampled"))  # computed only when needed
+    tried = []
+    for layouts_c, source in candidates:
+        if layouts_c is None:
+            for n_s, goal_b in enumerate(_sampled_layouts(scenario, k, start, checker, after, opts)):
+                res = _phase2(scenario, start, checker, margins, floor, hit_filter, opts, target,
+                              straight_layouts(start_bases, goal_b, opts.step), deadline, stats)
+                if res.ok:
+                    stats["layout_source"] = f"sampled layout {n_s + 1}"
+                    return done(True, "", poses=res.poses, bases=res.bases, margins=res.margins)
+                tried.append(f"sampled layout {n_s + 1}: {res.reason}")
+                if _time.perf_counter() > deadline:
+                    break
+            continue
+        res = _phase2(scenario, start, checker, margins, floor, hit_filter, opts, target, layouts_c, deadline, stats)
+        if res.ok:
+            stats["layout_source"] = source
+            return done(True, "", poses=res.poses, bases=res.bases, margins=res.margins)
+        tried.append(res.reason)
+    if fail1 and not tried:
+        return done(False, fail1)
+    first = fail1 or f"{label}: {tried[0]}"
+    more = f" (then {len(tried) - (0 if fail1 else 1)} sampled layouts failed too: {tried[-1][:200]})" \
+        if len(tried) > (0 if fail1 else 1) else ""
+    if "time limit" in first + more:
+        return done(False, first + more)
+    return done(False, first + more + "; try an OMPL planner (--planner RRTConnect), a lower margin_min, "
+                "pinning the way-point's layout (bases) or more time")
+
+
+def _final_layout_problem(checker, after, target, layouts, search, label) -> str:
+    """Why the base search's last layout cannot serve the way-point ('' when it can)."""
     final = Configuration(target, layouts[-1])
     v = checker.explain(final)
     if v.valid and after is not None:
         v = after.explain(final)
         if not v.valid:
-            return done(False, f"{label}: no valid layout: the base search ended ({search.stop}) at a layout that "
-                               f"holds the {checker.payload:g} kg carried in but not the {after.payload:g} kg "
-                               f"carried out ({v.reason}: {v.detail}); try a lighter payload or a lower margin_min")
-    if not v.valid:
-        it = len(layouts) - 1
-        cause = search.stop
-        if search.stats.get("blocked_bases") and search.stop == "mu stopped rising":
-            cause = f"mu stopped rising, {search.stats['blocked_bases']} blocked base steps"
-        if v.reason == "margin":
-            binding = v.detail.split("(binding ")[-1].rstrip(")") if "(binding " in v.detail else ""
-            why = f"mu = {v.margin:.4g} < margin_min {checker.margin_min:g}" + (f", binding {binding}" if binding else "")
-        else:
-            why = f"{v.reason}: {v.detail}"
-        return done(False, f"{label}: no valid layout: the greedy base search ended ({cause}, {it} iterations) "
-                           f"at a layout invalid with the platform at the way-point ({why})")
-    if _time.perf_counter() > deadline:
-        return done(False, f"{label}: time limit reached after the base search")
+            return (f"{label}: no valid layout: the base search ended ({search.stop}) at a layout that "
+                    f"holds the {checker.payload:g} kg carried in but not the {after.payload:g} kg "
+                    f"carried out ({v.reason}: {v.detail})")
+    if v.valid:
+        return ""
+    it = len(layouts) - 1
+    cause = search.stop
+    if search.stats.get("blocked_bases") and search.stop == "mu stopped rising":
+        cause = f"mu stopped rising, {search.stats['blocked_bases']} blocked base steps"
+    if v.reason == "margin":
+        binding = v.detail.split("(binding ")[-1].rstrip(")") if "(binding " in v.detail else ""
+        why = f"mu = {v.margin:.4g} < margin_min {checker.margin_min:g}" + (f", binding {binding}" if binding else "")
+    else:
+        why = f"{v.reason}: {v.detail}"
+    return (f"{label}: no valid layout: the greedy base search ended ({cause}, {it} iterations) "
+            f"at a layout invalid with the platform at the way-point ({why})")
 
-    # ---- smoothing + phase 2
+
+def _sampled_layouts(scenario: Scenario, k: int, start: Configuration, checker: ValidityChecker,
+                     after: ValidityChecker | None, opts: "IterativeOptions"):
+    """Departure from the thesis: valid layouts (p, 3) for way-point k (both payloads) from
+    the OMPL planners' goal search (:func:`planner.planning.goals.goal_vectors`, seeded by
+    k), nearest the start layout first (the largest base travel), at most
+    ``opts.sampled_layouts``."""
+    from planner.planning.goals import NoValidLayout, goal_vectors
+    from planner.planning.state_space import StateSpaceMap
+
+    problem = PlanningProblem.of(scenario, k, start, payload=checker.payload)
+    smap = StateSpaceMap(scenario, start=start)
+    try:
+        pool = goal_vectors(problem, smap, checker, np.random.default_rng(k), after=after)
+    except NoValidLayout:
+        return
+    sb = np.asarray(start.bases, dtype=float)
+    layouts = [np.array(smap.vector_to_config(v).bases, dtype=float) for v in pool]
+    layouts.sort(key=lambda b: float(np.max(np.linalg.norm(b[:, :2] - sb[:, :2], axis=1))))
+    yield from layouts[: int(opts.sampled_layouts)]
+
+
+def _phase2(scenario: Scenario, start: Configuration, checker: ValidityChecker, margins, floor, hit_filter,
+            opts: "IterativeOptions", target: np.ndarray, layouts: np.ndarray, deadline: float,
+            stats: dict) -> SegmentResult:
+    """Smoothing and the platform path (Algorithm 2) over the base layouts ``layouts``
+    (n_it, p, 3) from the start layout to the way-point's."""
+    robot = scenario.robot
     t1 = _time.perf_counter()
     n_it = len(layouts)
     dist_all = float(np.linalg.norm(target - np.asarray(start.platform)))
@@ -944,12 +1020,12 @@ def plan_segment(scenario: Scenario, k: int, start: Configuration, checker: Vali
     if not sm.ok:
         whys = "; ".join(f"{'raw' if lv is None else f'level {lv:g} m'}: {why}" for lv, why in sm.rejected)
         lead = "time limit reached" if "time limit" in whys else "blocked"
-        return done(False, f"{label}: {lead}: no valid platform path over the smoothed base paths ({whys})")
+        return SegmentResult(False, f"{lead}: no valid platform path over the smoothed base paths ({whys})")
     B, poses, mus, how = sm.value
     stats["platform_search"] = how
     if how == "lattice":
         stats.update(dp_info)
-    return done(True, "", poses=poses, bases=B, margins=mus)
+    return SegmentResult(True, "", poses=poses, bases=B, margins=mus)
 
 
 def _wrap(a):

@@ -273,10 +273,12 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
 
     start_v = smap.config_to_vector(problem.start)
     if not smap.in_bounds(start_v):
-        return failed(f"segment to {problem.waypoint_label}: start lies outside the planning bounds")
+        return failed(f"segment to {problem.waypoint_label}: start lies outside the planning bounds; "
+                      "check the start (or the previous way-point's layout) against the floor bounds")
     verdict = checker.explain(smap.vector_to_config(start_v))
     if not verdict.valid:
-        return failed(f"segment to {problem.waypoint_label}: start configuration is invalid ({verdict.reason}: {verdict.detail})")
+        return failed(f"segment to {problem.waypoint_label}: start configuration is invalid ({verdict.reason}: "
+                      f"{verdict.detail}); try a lower margin_min (--margin-min) or move the start")
     payloads = problem.goal_payloads
     after = None if len(payloads) == 1 else checker.with_payload(payloads[1])
     try:
@@ -331,7 +333,8 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
         msg = str(exc)
         if "only supports" in msg or "projection" in msg.lower():
             raise PlannerUnsupported(planner_name, msg) from None
-        return failed(f"segment to {problem.waypoint_label}: {planner_name} raised: {msg}")
+        return failed(f"segment to {problem.waypoint_label}: {planner_name} raised: {msg}; try another planner "
+                      "(--planner RRTConnect)")
     t_solve = _time.perf_counter() - t_start - t_goal
     stats = {"segment": problem.segment, "setup_time": setup_time, "goal_layouts": len(pool), "layout_search_time": t_goal,
              "solve_time": t_solve, "state_checks": checks[0], "edges_checked": mv.edges,
@@ -339,7 +342,8 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
     stats["checks_per_second"] = stats["full_checks"] / max(t_solve, 1e-9)
     if not ss.haveExactSolutionPath():
         return failed(f"segment to {problem.waypoint_label}: {planner_name} found no path in {t_budget:g} s "
-                      f"({status.asString()})", **stats)
+                      f"({status.asString()}); try more time (--time {2 * t_budget:g}), another planner (RRTConnect, "
+                      "BITstar, hybrid) or a lower margin_min (--margin-min)", **stats)
     path = ss.getSolutionPath()
     raw = [smap.vector(s) for s in path.getStates()]
     raw_cfgs = [smap.vector_to_config(v) for v in raw]
@@ -365,11 +369,12 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
     if vectors is raw:
         bad = path_is_valid(checker, raw_cfgs)
         if bad:
-            return failed(f"segment to {problem.waypoint_label}: returned path fails re-check: {bad}", **stats)
+            return failed(f"segment to {problem.waypoint_label}: returned path fails re-check: {bad}; try another "
+                          "seed (--seed)", **stats)
     if after is not None and not after(cfgs[-1]):
         v = after.explain(cfgs[-1])
         return failed(f"segment to {problem.waypoint_label}: the end layout does not hold the {after.payload:g} kg "
-                      f"carried out of it ({v.reason}: {v.detail})", **stats)
+                      f"carried out of it ({v.reason}: {v.detail}); try a lighter payload or a lower margin_min", **stats)
     try:
         for o, name in zip(objs, [objective] if len(objs) == 1 else ["length", "margin", "both"]):
             stats[f"cost_{name}"] = float(path.cost(o).value()) if vectors is not raw else None
