@@ -80,8 +80,9 @@ Choices where the thesis is silent or ambiguous (most are options of
   every base lowers a deeply negative mu). When it ends at a layout that cannot serve the
   way-point, or when no platform path exists over its base paths, the planner takes valid
   layouts for the way-point (both payloads) from the OMPL planners' goal search
-  (:func:`planner.planning.goals.goal_vectors`), nearest the start layout first, and runs
-  smoothing and phase 2 over the straight base paths to each, until one succeeds.
+  (:func:`planner.planning.goals.goal_vectors`), nearest the start layout first, routes each
+  base there round the obstacles (:func:`routed_layouts`), and runs smoothing and phase 2
+  over those base paths, until one succeeds.
   ``extra`` records which gave each segment (``layout_source``: greedy, pinned or sampled
   layout k).
 
@@ -102,6 +103,7 @@ from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 import shapely
+import shapely.ops
 
 from planner.collision.floor_plan import free_space
 from planner.errors import InputError
@@ -261,8 +263,12 @@ class _Margins:
 
 
 #: extra inflation [m] of the free floor's obstacles (beyond the collision checker's):
-#: FCL's tolerances, and room for the smoothed paths
+#: FCL's tolerances, and room for the smoothed paths. The free floor is a prefilter: every
+#: configuration is checked by the validity checker
 FLOOR_EPS = 2e-3
+#: how far [m] a base may stand outside its (conservative, polygonised) free floor at the
+#: start of a segment: the collision checker accepted it there
+START_SLACK = 5e-3
 
 
 class _Floor:
@@ -291,10 +297,24 @@ class _Floor:
         lines = shapely.linestrings(np.stack([np.broadcast_to(x0, x1.shape), x1], axis=1))
         return np.asarray(shapely.covers(self.free[j], lines), dtype=bool)
 
+    def snap(self, j: int, xy: np.ndarray) -> np.ndarray:
+        """``xy`` (2,), or the nearest point of base j's free floor when it lies outside it
+        by at most START_SLACK (a start the collision checker accepted)."""
+        pt = shapely.points(xy)
+        if shapely.covers(self.free[j], pt):
+            return xy
+        if self.free[j].distance(pt) > START_SLACK:
+            return xy
+        near = shapely.ops.nearest_points(self.free[j], pt)[0]
+        return np.array([near.x, near.y])
+
     def path_free(self, j: int, xy: np.ndarray) -> bool:
-        """Whether base j's polyline xy (R, 2) stays in its free floor."""
+        """Whether base j's polyline xy (R, 2) stays in its free floor (its first point
+        within START_SLACK of it)."""
         if len(xy) == 1 or np.allclose(xy, xy[0]):
-            return bool(shapely.covers(self.free[j], shapely.points(xy[0])))
+            return bool(shapely.covers(self.free[j], shapely.points(self.snap(j, xy[0]))))
+        xy = np.array(xy, dtype=float)
+        xy[0] = self.snap(j, xy[0])
         return bool(shapely.covers(self.free[j], shapely.linestrings(xy)))
 
     def pairs_ok(self, b0: np.ndarray, b1: np.ndarray) -> np.ndarray:
@@ -889,8 +909,12 @@ def plan_segment(scenario: Scenario, k: int, start: Configuration, checker: Vali
     for layouts_c, source in candidates:
         if layouts_c is None:
             for n_s, goal_b in enumerate(_sampled_layouts(scenario, k, start, checker, after, opts)):
-                res = _phase2(scenario, start, checker, margins, floor, hit_filter, opts, target,
-                              straight_layouts(start_bases, goal_b, opts.step), deadline, stats)
+                routed = routed_layouts(floor, start_bases, goal_b, opts.step)
+                if routed is None:
+                    tried.append(f"sampled layout {n_s + 1}: a base cannot drive there round the obstacles")
+                    continue
+                res = _phase2(scenario, start, checker, margins, floor, hit_filter, opts, target, routed,
+                              deadline, stats)
                 if res.ok:
                     stats["layout_source"] = f"sampled layout {n_s + 1}"
                     return done(True, "", poses=res.poses, bases=res.bases, margins=res.margins)
@@ -903,15 +927,16 @@ def plan_segment(scenario: Scenario, k: int, start: Configuration, checker: Vali
             stats["layout_source"] = source
             return done(True, "", poses=res.poses, bases=res.bases, margins=res.margins)
         tried.append(res.reason)
+    hint = ("; try an OMPL planner (--planner RRTConnect), a lower margin_min, pinning the way-point's layout "
+            "(bases) or more time")
     if fail1 and not tried:
-        return done(False, fail1)
+        return done(False, fail1 + hint + ("" if opts.sampled_layouts else ", or sampled layouts (--set sampled_layouts=6)"))
     first = fail1 or f"{label}: {tried[0]}"
     more = f" (then {len(tried) - (0 if fail1 else 1)} sampled layouts failed too: {tried[-1][:200]})" \
         if len(tried) > (0 if fail1 else 1) else ""
     if "time limit" in first + more:
         return done(False, first + more)
-    return done(False, first + more + "; try an OMPL planner (--planner RRTConnect), a lower margin_min, "
-                "pinning the way-point's layout (bases) or more time")
+    return done(False, first + more + hint)
 
 
 def _final_layout_problem(checker, after, target, layouts, search, label) -> str:
@@ -937,6 +962,37 @@ def _final_layout_problem(checker, after, target, layouts, search, label) -> str
         why = f"{v.reason}: {v.detail}"
     return (f"{label}: no valid layout: the greedy base search ended ({cause}, {it} iterations) "
             f"at a layout invalid with the platform at the way-point ({why})")
+
+
+def routed_layouts(floor: "_Floor", start_bases: np.ndarray, goal_bases: np.ndarray, step: float) -> np.ndarray | None:
+    """Layouts (k, p, 3) from ``start_bases`` to ``goal_bases`` (p, 3), each base along its
+    shortest route round the obstacles in its free floor
+    (:func:`planner.collision.floor_plan.floor_route`), all bases at the same fraction of
+    their routes, at most ``step`` [m] apart per base; yaw the short way. None when a base
+    cannot get there."""
+    from planner.collision.floor_plan import floor_route
+
+    routes = []
+    for j in range(len(start_bases)):
+        r = floor_route(floor.free[j], floor.snap(j, start_bases[j, :2]), goal_bases[j, :2])
+        if r is None:
+            return None
+        r = np.concatenate([start_bases[j:j + 1, :2], r[1:]])
+        routes.append(r)
+    lengths = [float(np.sum(np.linalg.norm(np.diff(r, axis=0), axis=1))) for r in routes]
+    k = max(1, int(math.ceil(max(lengths, default=0.0) / step))) + 1
+    f = np.linspace(0.0, 1.0, k)
+    out = np.empty((k, len(start_bases), 3))
+    for j, (r, L) in enumerate(zip(routes, lengths)):
+        if L <= 0.0:
+            out[:, j, :2] = r[0]
+        else:
+            cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(r, axis=0), axis=1))]) / L
+            out[:, j, 0] = np.interp(f, cum, r[:, 0])
+            out[:, j, 1] = np.interp(f, cum, r[:, 1])
+    dyaw = (goal_bases[:, 2] - start_bases[:, 2] + np.pi) % (2 * np.pi) - np.pi
+    out[:, :, 2] = start_bases[None, :, 2] + f[:, None] * dyaw[None]
+    return out
 
 
 def _sampled_layouts(scenario: Scenario, k: int, start: Configuration, checker: ValidityChecker,
