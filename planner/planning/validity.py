@@ -18,7 +18,9 @@ motion is closest to the origin), and the capacity margin, which can fall quickl
 0.6 t_max per metre on MoPICK): between two samples whose mean margin lies within half of
 ``refine_band`` (:data:`planner.tolerance.REFINE_SLOPE` t_max times the spacing) of
 ``margin_min``, every check runs again every :data:`planner.tolerance.RESOLUTION`, the
-spacing at which the timing validates its curves.
+spacing at which the timing validates its curves; likewise where the platform comes within a
+sample spacing of a base body (robot parts are checked against each other at their real
+sizes, so the clearance does not cover their motion between samples).
 """
 
 from __future__ import annotations
@@ -161,6 +163,9 @@ class ValidityChecker:
         self.refine_band = REFINE_SLOPE * float(max(c.tension[1] for c in robot.cables)) * self.step
         self._refine = max(1, int(np.ceil(self.step / RESOLUTION)))
         self._reach = self._reaches()
+        coords = robot.platform.model.pose_coords
+        self._plat_index = (coords.index("x"), coords.index("y") if "y" in coords else -1, coords.index("z"),
+                            float(self.world._platform_reach))
         self.kernel_args = self._kernel_args()
 
     def _kernel_args(self) -> tuple:
@@ -279,10 +284,11 @@ class ValidityChecker:
 
     def straight(self, c0: Configuration, c1: Configuration, turn: bool = False) -> bool:
         """Whether the straight edge c0 -> c1 (yaw interpolated the short way) is valid:
-        every check at :meth:`samples` points; for a drive (not a ``turn``) the bases' distance at its least along the edge (closed form: base
-        centres move linearly); and, between two samples whose mean margin lies within half
-        of ``refine_band`` of ``margin_min``, every check again every
-        :data:`planner.tolerance.RESOLUTION`."""
+        every check at :meth:`samples` points; for a drive (not a ``turn``) the bases'
+        distance at its least along the edge (closed form: base centres move linearly);
+        and every check again every :data:`planner.tolerance.RESOLUTION` between two
+        samples whose mean margin lies within half of ``refine_band`` of ``margin_min``, or
+        where the platform comes within a sample spacing of a base body."""
         k = self.samples(c0, c1)
         s = np.linspace(0.0, 1.0, k + 1)[1:]
         mus = self._check_at(c0, c1, s)
@@ -290,18 +296,37 @@ class ValidityChecker:
             return False
         if not turn and self.world.d_min > 0 and not bases_keep_apart(c0.bases, c1.bases, self.world.d_min):
             return False
-        if not self.zono or self._refine <= 1:
+        if self._refine <= 1:
             return True
         # Lipschitz-style test per interval: a dip below margin_min between two samples
         # needs their mean margin within half the band of it
         left = np.concatenate([[np.nan], mus[:-1]])
         mean = np.where(np.isnan(left), mus, 0.5 * (left + mus))
-        near = np.nonzero(mean < self.margin_min + 0.5 * self.refine_band)[0]
+        close = mean < self.margin_min + 0.5 * self.refine_band if self.zono else np.zeros(len(s), dtype=bool)
+        # the platform and the base bodies are checked at their real sizes (no clearance
+        # to cover the motion between samples): where they come within a sample spacing
+        # of each other, refine too
+        gap = self._platform_base_gap(c0, c1, np.concatenate([[0.0], s]))
+        close |= np.minimum(gap[:-1], gap[1:]) < self.step
+        near = np.nonzero(close)[0]
         if len(near) == 0:
             return True
         inner = np.arange(1, self._refine) / self._refine
         fine = ((near[:, None] + inner[None, :]) / k).reshape(-1)
         return self._check_at(c0, c1, fine) is not None
+
+    def _platform_base_gap(self, c0: Configuration, c1: Configuration, s: np.ndarray) -> np.ndarray:
+        """Least gap [m] (k,) between the platform's bounding sphere and the base bodies'
+        bounding cylinders at fractions ``s`` (k,) of the edge (negative where they may
+        overlap)."""
+        poses, bases = interpolate(c0, c1, s)
+        ix, iy, iz, r_plat = self._plat_index
+        x = poses[:, ix]
+        y = poses[:, iy] if iy >= 0 else np.zeros(len(s))
+        z = poses[:, iz]
+        horiz = np.hypot(bases[:, :, 0] - x[:, None], bases[:, :, 1] - y[:, None]) - self.world._base_reach[None]
+        vert = z[:, None] - self.world._base_height[None]
+        return np.min(np.maximum(horiz, vert), axis=1, initial=np.inf) - r_plat
 
     def motion_samples(self, c0: Configuration, c1: Configuration, fine: bool = True):
         """Every configuration :meth:`motion` may check on the edge c0 -> c1, in the order
