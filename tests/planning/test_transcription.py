@@ -69,15 +69,15 @@ def _geometry(robot, P, B):
 
 
 def _rws_of_steps(sc, path):
-    """Required wrench vertices of every state: its segment's payload (and the next one's at a
-    way-point where the payload changes)."""
+    """Required wrench vertices of every state: its segment's payload (and the one a way-point
+    sets, carried out of it)."""
     pay = sc.payloads()
     ws = path.extra["waypoint_steps"]
     out = []
     for e, s in enumerate(path.states):
         loads = {pay[s.segment]}
-        if e + 1 in ws and ws.index(e + 1) + 1 < len(pay):
-            loads.add(pay[ws.index(e + 1) + 1])
+        if e + 1 in ws and sc.waypoints[ws.index(e + 1)].payload is not None:
+            loads.add(sc.waypoints[ws.index(e + 1)].payload)
         out.append(np.vstack([required_wrench_set(sc.robot, s.config, m, sc.planning.rws_box) for m in sorted(loads)]))
     return out
 

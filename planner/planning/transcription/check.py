@@ -27,6 +27,7 @@ from shapely.geometry import Point, Polygon
 
 from planner.model.config import Configuration
 from planner.planning.transcription.settings import Settings
+from planner.planning.transcription.tables import step_payloads
 from planner.planning.validity import ValidityChecker, interpolate
 from planner.scenario.model import Box, Scenario
 from planner.wrench.fast_margin import evaluator
@@ -288,14 +289,10 @@ def check_states(scenario: Scenario, settings: Settings, platform: np.ndarray, b
     # the project's validity checker (FCL collision, lengths, margin), per payload
     seg = settings.segment_of_step()
     payloads = scenario.payloads()
+    needed = step_payloads(scenario, seg, settings.waypoint_steps)
     checkers: dict[float, ValidityChecker] = {}
     for e in range(N):
-        needed = {payloads[seg[e]]}
-        if (e + 1) in settings.waypoint_steps:
-            k = settings.waypoint_steps.index(e + 1)
-            if k + 1 < len(payloads):
-                needed.add(payloads[k + 1])
-        for pay in sorted(needed):
+        for pay in needed[e]:
             ch = checkers.get(pay)
             if ch is None:
                 ch = checkers[pay] = ValidityChecker(scenario, pay, margin_min=settings.margin_min)

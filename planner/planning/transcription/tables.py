@@ -10,8 +10,8 @@
   u = e_x, e_y, e_z.
 * Facet pairs. For a point3 zonotope every AWS facet is parallel to two cable columns:
   one normal pair ``+-(u_i x u_k) / |u_i x u_k|`` per cable pair (thesis 4.1.2).
-* Required wrench sets per step (the segment's payload; a way-point step also carries the
-  next segment's payload when it changes there).
+* Required wrench sets per step (the segment's payload; a way-point step also holds the
+  payload carried out of it when the way-point changes it, the last way-point included).
 """
 
 from __future__ import annotations
@@ -95,14 +95,38 @@ def facet_pairs(m: int) -> tuple[tuple[int, int], ...]:
     return tuple(itertools.combinations(range(m), 2))
 
 
+def waypoint_payloads(scenario: Scenario) -> list[tuple[float, ...]]:
+    """Per way-point k, the payloads [kg] its configuration must hold: the one carried
+    into it (segment k's) and, where the way-point sets a different ``payload`` (a pick
+    or a place, the last way-point included), the one carried out of it."""
+    carried = scenario.payloads()
+    out = []
+    for k, wp in enumerate(scenario.waypoints):
+        after = carried[k] if wp.payload is None else float(wp.payload)
+        out.append((carried[k],) if after == carried[k] else (carried[k], after))
+    return out
+
+
+def step_payloads(scenario: Scenario, segment_of_step: np.ndarray, waypoint_steps: tuple[int, ...]) -> list[tuple[float, ...]]:
+    """Per step (N,), the payloads [kg] its state must hold: its segment's, and both of
+    :func:`waypoint_payloads` at a way-point step."""
+    carried = scenario.payloads()
+    at_wp = waypoint_payloads(scenario)
+    out = []
+    for e, seg in enumerate(segment_of_step):
+        if e + 1 in waypoint_steps:
+            out.append(at_wp[waypoint_steps.index(e + 1)])
+        else:
+            out.append((carried[seg],))
+    return out
+
+
 def step_rws(scenario: Scenario, segment_of_step: np.ndarray, waypoint_steps: tuple[int, ...]) -> np.ndarray:
     """Required wrench set vertices (N, q, 3) of every step (vertex lists padded by
-    repetition to a common q): the segment's payload, plus the next segment's at a
-    way-point step where the payload changes."""
+    repetition to a common q): the union of the vertices of every payload the step must
+    hold (:func:`step_payloads`), so the margin of the union is the least of theirs."""
     robot = scenario.robot
     box = np.asarray(scenario.planning.rws_box, dtype=float)
-    payloads = scenario.payloads()
-    K = len(payloads)
     cfg = Configuration(np.asarray(scenario.start.platform), np.asarray(scenario.start.bases))
     sets_by_payload = {}
 
@@ -111,15 +135,8 @@ def step_rws(scenario: Scenario, segment_of_step: np.ndarray, waypoint_steps: tu
             sets_by_payload[payload] = required_wrench_set(robot, cfg, payload, box)
         return sets_by_payload[payload]
 
-    per_step = []
-    for e, seg in enumerate(segment_of_step):
-        V = [rws(payloads[seg])]
-        step1 = e + 1
-        if step1 in waypoint_steps:
-            k = waypoint_steps.index(step1)
-            if k + 1 < K and payloads[k + 1] != payloads[seg]:
-                V.append(rws(payloads[k + 1]))
-        per_step.append(np.vstack(V))
+    per_step = [np.vstack([rws(pay) for pay in loads])
+                for loads in step_payloads(scenario, segment_of_step, waypoint_steps)]
     q = max(len(V) for V in per_step)
     out = np.empty((len(per_step), q, robot.n))
     for e, V in enumerate(per_step):
