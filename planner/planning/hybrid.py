@@ -2,19 +2,28 @@
 initial guess.
 
 ``plan_hybrid(scenario, seed, time_limit, seed_planner="RRTConnect")`` plans the scenario
-with ``seed_planner`` (any OMPL planner name, or ``iterative``), resamples that path to the
-transcription's N steps with the way-points at their steps
-(:func:`planner.planning.transcription.initial.initial_from_path`) and solves the
-transcription from there. The result is the transcription's path (planner ``hybrid``);
-``extra`` keeps the seed path's planner, status, time and length, so both can be compared.
+with ``seed_planner`` (any OMPL planner name, or ``iterative``), fits the transcription's
+way-point steps, step time and height range to that path so that it meets the speed limits
+at the steps (:mod:`planner.planning.transcription.seed`), resamples it to the N steps and
+solves the transcription from there, its auxiliary variables (margin epigraph, separating
+planes) set from their exact values at the seed. The result is the transcription's path
+(planner ``hybrid``); ``extra["seed_path"]`` keeps the seed path's planner, status, time,
+length and speed ratio, so both can be compared.
+
+Time: ``time_limit`` [s] is the seed planner's (per segment for OMPL, in total for
+iterative) and bounds the whole run's IPOPT solves: they stop ``time_limit`` after the
+hybrid started (seed planning included), so a retry never doubles the budget.
+
+When IPOPT fails from the seed path (e.g. it stops at a point of local infeasibility, or
+runs out of time), the transcription is solved once more from the straight-line guess, if
+at least :data:`RETRY_SHARE` of ``time_limit`` is left; ``extra["seed_path"]["retry"]``
+then holds the first attempt's reason and ``extra["initial"]`` which guess the result
+comes from. When that fails too (or there was no time for it), the result is the seed
+path itself, validated again here state by state and edge by edge (the payloads carried
+into and out of each way-point included): status ``exact``, planner ``hybrid``, and
+``extra["not_optimized"]`` IPOPT's reason; never a failure when the seed path is valid.
 When the seed planner fails, the transcription starts from its default straight-line guess
-and ``extra["seed_path"]`` says why. When IPOPT itself fails from the seed path (e.g. it
-stops at a point of local infeasibility: a seed far from the transcription's constraints,
-such as one that needs the bases faster than their speed limits at its steps,
-``extra["seed_path"]["speed_ratio"]`` > 1, can lead there), the transcription is solved once more from the
-straight-line guess (with the same IPOPT time limit); ``extra["seed_path"]["retry"]`` then
-holds the first attempt's reason, and ``extra["initial"]`` which guess the result comes
-from.
+and ``extra["seed_path"]`` says why.
 """
 
 from __future__ import annotations
@@ -25,6 +34,8 @@ from planner.planning.path import Path, path_lengths
 from planner.scenario.model import Scenario
 
 PLANNER_NAME = "hybrid"
+#: the straight-line retry runs only if at least this share of ``time_limit`` is left
+RETRY_SHARE = 0.25
 
 
 def _lengths(scenario: Scenario, path: Path) -> dict:
@@ -32,10 +43,48 @@ def _lengths(scenario: Scenario, path: Path) -> dict:
     return {"platform": L.platform, "bases": L.bases}
 
 
+def validate_seed(scenario: Scenario, path: Path, margin_min: float | None = None) -> str:
+    """Why ``path`` is not valid ("" when it is): every state with the
+    :class:`~planner.planning.validity.ValidityChecker` of its segment's payload (and at a
+    way-point's last state the payload carried out too), every edge with
+    ``ValidityChecker.motion`` and the payload of its end state's segment, and the last
+    state of each segment at its way-point's platform."""
+    import numpy as np
+
+    from planner.planning.transcription.tables import waypoint_payloads
+    from planner.planning.validity import ValidityChecker
+
+    carried = scenario.payloads()
+    at_wp = waypoint_payloads(scenario)
+    mm = scenario.planning.margin_min if margin_min is None else margin_min
+    checkers: dict[float, ValidityChecker] = {}
+
+    def checker(kg: float) -> ValidityChecker:
+        if kg not in checkers:
+            checkers[kg] = ValidityChecker(scenario, kg, margin_min=mm)
+        return checkers[kg]
+
+    cfg = path.configurations()
+    seg = [s.segment for s in path.states]
+    if not path.states or max(seg) != len(scenario.waypoints) - 1:
+        return "the seed path does not reach every way-point"
+    for i, s in enumerate(path.states):
+        last = i + 1 == len(path.states) or seg[i + 1] != s.segment
+        loads = at_wp[s.segment] if last else (carried[s.segment],)
+        if last and not np.allclose(s.platform, scenario.waypoints[s.segment].platform, atol=1e-6):
+            return f"state {i + 1} ends segment {s.segment + 1} away from its way-point"
+        for kg in loads:
+            v = checker(kg).explain(cfg[i])
+            if not v.valid:
+                return f"state {i + 1} with {kg:g} kg: {v.reason} {v.detail}"
+        if i and not checker(carried[s.segment]).motion(cfg[i - 1], cfg[i]):
+            return f"the edge to state {i + 1} is not valid"
+    return ""
+
+
 def plan_hybrid(scenario: Scenario, seed: int | None = None, time_limit: float | None = None,
                 seed_planner: str = "RRTConnect", **options) -> Path:
-    """See the module docstring; ``time_limit`` [s] applies to the seed planner per segment
-    (OMPL) or in total (iterative) and to IPOPT; ``options`` go to the transcription."""
+    """See the module docstring; ``options`` go to the transcription."""
     from planner.planning.multi_segment import plan_scenario
     from planner.planning.transcription.planner import SUCCESS, plan_transcription
 
@@ -45,36 +94,57 @@ def plan_hybrid(scenario: Scenario, seed: int | None = None, time_limit: float |
         raise InputError("--seed-planner", "", f"the hybrid planner's seed must be an OMPL planner or 'iterative', "
                          f"not {seed_planner!r}")
     t0 = time.perf_counter()
+    deadline = None if time_limit is None else t0 + float(time_limit)
     first = plan_scenario(scenario, seed_planner, time_limit, seed)
     seed_info = {"planner": first.planner, "status": first.status, "reason": first.reason,
                  "planning_time": first.planning_time, "lengths": _lengths(scenario, first) if first.ok else None}
     if first.ok:
         seed_info["speed_ratio"] = seed_speed_ratio(scenario, first, **options)
-    out = plan_transcription(scenario, seed=first.seed, time_limit=time_limit, initial=first if first.ok else None,
-                             **options)
-    if first.ok and out.extra.get("ipopt_status") not in SUCCESS:
-        seed_info["retry"] = f"from the {first.planner} path: {out.reason}"
-        out = plan_transcription(scenario, seed=first.seed, time_limit=time_limit, **options)
+        invalid = validate_seed(scenario, first, options.get("margin_min"))
+        if invalid:
+            seed_info["invalid"] = invalid
+    usable = first.ok and not seed_info.get("invalid")
+
+    def left() -> float:
+        return float("inf") if deadline is None else deadline - time.perf_counter()
+
+    out = None
+    if left() > 0 or not usable:
+        out = plan_transcription(scenario, seed=first.seed, time_limit=time_limit, deadline=deadline,
+                                 initial=first if first.ok else None, **options)
+        if first.ok and out.extra.get("ipopt_status") not in SUCCESS:
+            seed_info["retry"] = f"from the {first.planner} path: {out.reason}"
+            if time_limit is None or left() >= RETRY_SHARE * float(time_limit):
+                out = plan_transcription(scenario, seed=first.seed, time_limit=time_limit, deadline=deadline,
+                                         **options)
+            else:
+                seed_info["retry"] += f" (no retry from straight lines: {max(left(), 0.0):.1f} s left)"
+    if usable and (out is None or not out.ok):
+        why = (f"no time left for IPOPT after the seed planner ({time.perf_counter() - t0:.1f} s of {time_limit} s)"
+               if out is None else out.reason)
+        tx = None if out is None else {k: out.extra.get(k) for k in (
+            "ipopt_status", "iterations", "build_time", "solve_time", "initial", "start_violation", "seed_fit")}
+        return Path(robot=first.robot, scenario=first.scenario, planner=PLANNER_NAME, seed=first.seed,
+                    planning_time=time.perf_counter() - t0, status="exact", reason="", objective=first.objective,
+                    states=first.states, extra={**first.extra, "not_optimized": why, "seed_path": seed_info,
+                                                "transcription": tx})
     out.planner = PLANNER_NAME
     out.planning_time = time.perf_counter() - t0
+    if not out.ok and not first.ok:
+        out.reason = f"{out.reason}; the seed planner {first.planner} failed too ({first.reason}): try another " \
+                     f"--seed-planner or more --time"
     out.extra = {**out.extra, "seed_path": seed_info}
     return out
 
 
 def seed_speed_ratio(scenario: Scenario, path: Path, **options) -> float:
-    """Largest ratio of a base's or the platform's speed to its limit in ``path``
-    resampled to the transcription's steps (``options`` as for the transcription)."""
-    import numpy as np
-
+    """Largest ratio of a base's, the platform's or a cable's speed to its limit in
+    ``path`` resampled to the transcription's steps as the scenario's settings place them
+    (``options`` as for the transcription), before :func:`fit_to_seed` adapts the timing."""
     from planner.planning.transcription.initial import initial_from_path
     from planner.planning.transcription.planner import RUN_KEYWORDS
+    from planner.planning.transcription.seed import speed_ratio
     from planner.planning.transcription.settings import resolve
 
     st = resolve(scenario, **{k: v for k, v in options.items() if k not in RUN_KEYWORDS})
-    X = initial_from_path(path, st.steps, st.waypoint_steps)
-    V = np.diff(X, axis=0) / st.dt
-    ratio = float(np.linalg.norm(V[:, :3], axis=1).max() / st.platform_speed)
-    for j, vmax in enumerate(st.base_speed):
-        if vmax > 0:
-            ratio = max(ratio, float(np.linalg.norm(V[:, 3 + 2 * j:5 + 2 * j], axis=1).max() / vmax))
-    return ratio
+    return speed_ratio(scenario, st, initial_from_path(path, st.steps, st.waypoint_steps))

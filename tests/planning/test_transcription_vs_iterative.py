@@ -22,8 +22,10 @@ from planner.wrench.fast_margin import evaluator
 #: samples per edge of the dense re-check
 DENSE = 60
 #: margin floor [N] at which the pure base-length transcription of mopick_experiment dips
-#: below the floor between steps (about the iterative path's least margin there)
-DIP_FLOOR = 2.1257
+#: below the floor between steps (near the iterative path's least margin there, 2.13 N;
+#: from the exact separating directions of the initial guess, floors of 2.0, 2.3 and 2.5 N
+#: dip by about 0.15 N, 2.1257 N reaches an optimum without a dip)
+DIP_FLOOR = 2.0
 
 
 @pytest.fixture(scope="module")

@@ -283,9 +283,41 @@ def separation(item: Item, g0: Parts, g1: Parts, n: np.ndarray) -> np.ndarray:
     return (n @ X.T).min(axis=1) - (n @ V.T).max(axis=1) - item.R
 
 
+def max_margin_direction(D: np.ndarray) -> np.ndarray | None:
+    """The unit direction n (dim,) maximising ``min_i n . D[i]`` over the rows of ``D``
+    (M, dim), or None where no direction makes every row positive (the origin is in the
+    rows' convex hull).
+
+    That is the least-distance program ``min |x| s.t. D x >= 1`` (then n = x / |x| and
+    the least row value is 1 / |x|: the distance of the hull of the rows from the
+    origin), solved exactly by Lawson and Hanson's reduction to non-negative least
+    squares (``scipy.optimize.nnls``)."""
+    from scipy.optimize import nnls
+
+    D = np.asarray(D, dtype=float)
+    dim = D.shape[1]
+    E = np.vstack([D.T, np.ones((1, len(D)))])
+    f = np.zeros(dim + 1)
+    f[-1] = 1.0
+    u, _ = nnls(E, f)
+    r = E @ u - f
+    if not np.isfinite(r).all() or r[-1] >= -1e-12:
+        return None
+    x = -r[:dim] / r[-1]
+    nx = float(np.linalg.norm(x))
+    return x / nx if nx > 0 else None
+
+
 def initial_direction(item: Item, g0: Parts, g1: Parts) -> np.ndarray:
-    """A unit separating direction guess (n_aux,) at numeric parts: the grid direction
-    (:func:`direction_grid`) with the largest least row value (the least violating one
-    where none separates)."""
+    """The separating direction guess (n_aux,) at numeric parts: the one with the largest
+    least row value (:func:`max_margin_direction` of the differences of the part's and the
+    obstacle's vertices: exact, so a pair that is clear at the guess starts with its rows
+    satisfied); where no direction separates, the grid direction
+    (:func:`direction_grid`) with the largest least row value (the least violating)."""
+    X = np.array([np.asarray(x, dtype=float) for x in part_points(item, g0, g1)])
+    V = obstacle_points(item)
+    n = max_margin_direction((X[:, None, :] - V[None, :, :]).reshape(-1, item.n_aux))
+    if n is not None:
+        return n
     G = direction_grid(item.n_aux)
     return G[int(np.argmax(separation(item, g0, g1, G)))].copy()

@@ -22,7 +22,8 @@ from planner.model.config import Configuration
 from planner.planning.path import Path, PathState
 from planner.planning.transcription import problem as pb
 from planner.planning.transcription.check import check_states
-from planner.planning.transcription.initial import decision_vector, default_initial, initial_from_path, state_of
+from planner.planning.transcription.initial import decision_vector, default_initial, state_of
+from planner.planning.transcription.seed import fit_to_seed
 from planner.planning.transcription.settings import Settings, resolve
 from planner.planning.transcription.tables import step_rws
 from planner.scenario.model import Scenario
@@ -39,7 +40,11 @@ OBJECTIVE = "-k3 sum mu + k4 sum |base step|^2"
 MARGIN_REPAIRS = 3
 #: keyword arguments of :func:`plan_transcription` that are not settings (the rest go to
 #: :func:`planner.planning.transcription.settings.resolve`)
-RUN_KEYWORDS = ("margin_repairs", "progress", "progress_every")
+RUN_KEYWORDS = ("margin_repairs", "progress", "progress_every", "fit_seed", "deadline")
+#: names of the NLP's row kinds (:mod:`.problem`) in reports
+KIND_NAMES = {pb.EQ: "Euler step", pb.LE: "margin epigraph", pb.GE: "clearance", pb.LEN: "cable length",
+              pb.DIST: "base distance", pb.VBASE: "base speed", pb.VPLAT: "platform speed", pb.LRATE: "cable speed",
+              pb.UNIT: "unit direction"}
 #: a repaired step's margin floor is raised by this multiple of its edge's deficit
 REPAIR_GAIN = 1.5
 
@@ -116,10 +121,44 @@ def variable_bounds(built: pb.Built, scenario: Scenario, settings: Settings) -> 
     return lb.ravel(), ub.ravel()
 
 
+def start_violation(built: pb.Built, w0: np.ndarray, par: np.ndarray, lbg: np.ndarray, ubg: np.ndarray,
+                    lbx: np.ndarray, ubx: np.ndarray) -> dict:
+    """How far the start point ``w0`` is from feasible: ``max`` the largest violation of a
+    row or variable bound (the bounds the solver gets, safety margins included; 0:
+    feasible), ``kind`` the row kind where it is largest, ``rows`` the number of violated
+    rows (by more than 1e-9) per kind, ``bounds`` the largest bound violation (the planner
+    replaces it by how far the guess was outside the bounds before it was clipped to
+    them)."""
+    g = np.asarray(built.solver.get_function("nlp_g")(w0, par), dtype=float).ravel()
+    excess = np.maximum(lbg - g, g - ubg)
+    excess = np.where(np.isfinite(excess), excess, 0.0)
+    xb = float(np.max(np.maximum(lbx - w0, w0 - ubx), initial=0.0))
+    bad = excess > 1e-9
+    rows = {KIND_NAMES[int(k)]: int(np.sum(bad & (built.kinds == k))) for k in np.unique(built.kinds[bad])}
+    worst = float(excess.max(initial=0.0))
+    return {"max": max(worst, xb, 0.0), "kind": KIND_NAMES[int(built.kinds[int(np.argmax(excess))])] if worst > 0 else "",
+            "rows": rows, "bounds": max(xb, 0.0)}
+
+
+def advice(status: str, report=None) -> str:
+    """What to try after a failure with IPOPT status ``status`` (and the check's report)."""
+    if status == "User_Requested_Stop":
+        tips = "more time (--time)", "the hybrid planner (--planner hybrid), which starts from a valid OMPL path"
+    elif status == "Maximum_Iterations_Exceeded":
+        tips = "more iterations (--set max_iter=N)", "the hybrid planner (--planner hybrid)"
+    elif status in SUCCESS:
+        tips = ("more steps (--set steps=N: shorter edges between the checked steps)",
+                "more margin repairs (--set margin_repairs=N)", "a lower --margin-min")
+    else:  # infeasible, restoration failed, ...
+        tips = ("a lower --margin-min", "more steps or a larger dt (--set steps=N, --set dt=S)",
+                "the hybrid planner (--planner hybrid) or an OMPL planner")
+    return "try " + ", ".join(tips[:-1]) + " or " + tips[-1]
+
+
 def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: float | None = None,
                        initial: Path | None = None, margin_repairs: int = MARGIN_REPAIRS,
                        progress: Callable[[int, float, float], None] | None = None, progress_every: float = 5.0,
-                       **options) -> Path:
+                       fit_seed: bool = True, deadline: float | None = None, **options) -> Path:
     """Plan ``scenario`` by direct transcription (see the module docstring).
 
     ``seed`` is recorded only (the method is deterministic); ``time_limit`` [s] bounds
@@ -140,12 +179,27 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
     No re-solve starts after the time limit, and a re-solve IPOPT does not accept leaves
     the previous solution (and its violations) as the result. ``progress``, if given, is
     called as ``progress(iteration, objective, seconds)`` at most every ``progress_every``
-    seconds of a solve (0: every iteration)."""
+    seconds of a solve (0: every iteration). ``deadline`` (a ``time.perf_counter()``
+    value) also stops IPOPT, whichever of it and ``time_limit`` comes first.
+
+    With ``initial`` and ``fit_seed`` (default), the way-point steps, ``dt`` and the
+    platform height range are fitted to the path so that it meets the speed limits at
+    the steps (:func:`planner.planning.transcription.seed.fit_to_seed`; recorded in
+    ``extra["seed_fit"]``). ``extra["start_violation"]`` says how far the NLP's start
+    point is from feasible (:func:`start_violation`) and ``extra["inf_pr0"]`` IPOPT's
+    primal infeasibility at its iteration 0 (after its push of the start into the
+    bounds' interior). A failure's reason ends with what to try (:func:`advice`)."""
     t_start = time.perf_counter()
     if not (isinstance(margin_repairs, int) and not isinstance(margin_repairs, bool) and margin_repairs >= 0):
         raise InputError("plan_transcription", "margin_repairs", f"must be an integer >= 0, got {margin_repairs!r}")
     st = resolve(scenario, **options)
     robot = scenario.robot
+    fit_info = None
+    if initial is not None and fit_seed:
+        table = scenario.transcription
+        fixed = set(options) | ({f for f in ("waypoint_steps", "platform_z", "profile_time")
+                                 if getattr(table, f) is not None} if table is not None else set())
+        st, X0, fit_info = fit_to_seed(scenario, st, initial, fixed)
     seg = st.segment_of_step()
     rws = step_rws(scenario, seg, st.waypoint_steps)
     q = rws.shape[1]
@@ -155,18 +209,25 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
         X0 = default_initial(scenario, st.steps, st.waypoint_steps)
         init_kind = "straight lines"
     else:
-        X0 = initial_from_path(initial, st.steps, st.waypoint_steps)
+        if fit_info is None:
+            from planner.planning.transcription.initial import initial_from_path
+
+            X0 = initial_from_path(initial, st.steps, st.waypoint_steps)
         init_kind = f"path from {initial.planner}"
     X0[0] = state_of(scenario.start.platform, scenario.start.bases)
     w0 = decision_vector(built, scenario, X0, rws, st.dt, st.margin_min)
     lbx, ubx = variable_bounds(built, scenario, st)
+    outside = float(np.max(np.maximum(lbx - w0, w0 - ubx), initial=0.0))
     w0 = np.clip(w0, lbx, ubx)
     lbg, ubg = pb.row_bounds(built, robot, scenario.planning.d_min, st.base_speed, st.platform_speed, st.cable_speed)
     safety = pb.safety_rows(built)
     lbg = np.where(safety & np.isfinite(lbg), lbg + SAFETY, lbg)
     ubg = np.where(pb.safety_upper(built) & np.isfinite(ubg), ubg - SAFETY, ubg)
     par = np.r_[X0[0], st.dt, st.k3, st.k4, rws[1:].reshape(-1)]
-    built.deadline.deadline = np.inf if time_limit is None else time.perf_counter() + float(time_limit)
+    violation = {**start_violation(built, w0, par, lbg, ubg, lbx, ubx), "bounds": outside}
+    built.deadline.deadline = min(np.inf if time_limit is None else time.perf_counter() + float(time_limit),
+                                  np.inf if deadline is None else float(deadline))
+    inf_pr0 = None
     repairs: list[dict] = []
     solve_time, iters = 0.0, 0
     kept = None  # the last solve IPOPT accepted, kept when a repair's re-solve does not succeed
@@ -177,6 +238,8 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
         dt_solve = time.perf_counter() - t_solve
         solve_time += dt_solve
         stats = built.solver.stats()
+        if inf_pr0 is None:
+            inf_pr0 = [float(v) for v in stats.get("iterations", {}).get("inf_pr", [float("nan")])[:1]][0]
         status = str(stats.get("return_status", "unknown"))
         n_it = int(stats.get("iter_count", 0))
         iters += n_it
@@ -214,6 +277,8 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
             reason += f" (margin repair {len(repairs)} stopped: IPOPT {repairs[-1]['status']})"
         elif repairs:
             reason += f" (after {len(repairs)} margin repairs)"
+    if reason:
+        reason += "; " + advice(status, report)
     total = time.perf_counter() - t_start
     extra = {
         "ipopt_status": status, "iterations": iters, "build_time": build_time, "solve_time": solve_time,
@@ -224,7 +289,7 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
         "epigraph_margins": [float(v) for v in epi], "check": report.summary(10),
         "check_worst": {k: float(v) for k, v in report.worst.items()}, "k3": st.k3, "k4": st.k4,
         "edges_checked": report.edges_checked, "edges_invalid": report.edges_invalid,
-        "margin_repairs": repairs,
+        "margin_repairs": repairs, "start_violation": violation, "inf_pr0": inf_pr0, "seed_fit": fit_info,
     }
     return Path(robot=robot.name, scenario=scenario.name, planner="transcription", seed=seed,
                 planning_time=total, status="exact" if ok else "failed", reason=reason,

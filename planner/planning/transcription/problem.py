@@ -43,8 +43,9 @@ from planner.planning.transcription import margin as mg
 from planner.planning.transcription.tables import TensionRows, facet_pairs, tension_rows
 from planner.scenario.model import Scenario
 
-#: row kinds (lower, upper bound looked up per solve, see :func:`row_bounds`)
-EQ, LE, GE, LEN, DIST, VBASE, VPLAT, LRATE = range(8)
+#: row kinds (lower, upper bound looked up per solve, see :func:`row_bounds`); UNIT: the
+#: separating directions' ``1 - |n|^2 >= 0`` (no safety margin: a unit direction is feasible)
+EQ, LE, GE, LEN, DIST, VBASE, VPLAT, LRATE, UNIT = range(9)
 
 
 @dataclass(frozen=True)
@@ -221,7 +222,7 @@ def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, 
                 add(expr, DIST, it.part, it.other)
             else:
                 add(expr, GE)
-        add(unit, GE)
+        add(unit, UNIT)
     # objective
     f_step = -k3 * mu
     for j in range(P_):
@@ -334,7 +335,7 @@ def row_bounds(built: Built, robot, d_min: float, base_speed, platform_speed: fl
     lb = np.zeros(len(kinds))
     ub = np.zeros(len(kinds))
     lb[kinds == LE] = -np.inf
-    ub[kinds == GE] = np.inf
+    ub[(kinds == GE) | (kinds == UNIT)] = np.inf
     lmin = np.array([c.length[0] for c in robot.cables])
     lmax = np.array([c.length[1] for c in robot.cables])
     sel = kinds == LEN

@@ -104,14 +104,22 @@ def default_waypoint_steps(scenario: Scenario, step_length: float, steps: int | 
     else:
         if steps < K + 1:
             raise InputError(scenario.source, "transcription.steps", f"need at least {K + 1} steps, got {steps}")
-        total = steps - 1
-        share = d / d.sum() * total if d.sum() > 0 else np.full(K, total / K)
-        per = np.maximum(1, np.floor(share).astype(int))
-        while per.sum() < total:  # largest remainders first
-            per[int(np.argmax(share - per))] += 1
-        while per.sum() > total:
-            per[int(np.argmax(np.where(per > 1, per - share, -np.inf)))] -= 1
+        per = split_steps(d, steps - 1)
     return tuple(int(v) for v in 1 + np.cumsum(per))
+
+
+def split_steps(weights: np.ndarray, total: int) -> np.ndarray:
+    """(K,) integers >= 1 summing to ``total`` (>= K), proportional to ``weights`` (K,)
+    (>= 0; all zero: equal shares) by largest remainders."""
+    d = np.asarray(weights, dtype=float)
+    K = len(d)
+    share = d / d.sum() * total if d.sum() > 0 else np.full(K, total / K)
+    per = np.maximum(1, np.floor(share).astype(int))
+    while per.sum() < total:  # largest remainders first
+        per[int(np.argmax(share - per))] += 1
+    while per.sum() > total:
+        per[int(np.argmax(np.where(per > 1, per - share, -np.inf)))] -= 1
+    return per
 
 
 def resolve(scenario: Scenario, **options) -> Settings:
