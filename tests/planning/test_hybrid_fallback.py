@@ -133,3 +133,20 @@ def test_failures_say_what_to_try():
     assert p.status == "failed" and "try" in p.reason and "--margin-min" in p.reason, p.reason
     p = plan_transcription(sc, time_limit=0.0)
     assert "User_Requested_Stop" in p.reason and "more time" in p.reason, p.reason
+
+
+def test_pairs_left_out_come_back_when_the_solution_nears_them(monkeypatch):
+    """With part-obstacle pairs constrained only within 0.3 m of the straight-line guess,
+    the solution (whose bases spread out by more) is re-solved with the pairs it came near,
+    and the result passes the independent check against every obstacle."""
+    import planner.planning.transcription.planner as tp
+
+    monkeypatch.setattr(tp, "PRUNE_SHARE", 1.0)  # leave pairs out however few
+    sc = load_scenario("mopick_test")
+    p = plan_transcription(sc, active_distance=0.3)
+    pairs = p.extra["clearance_pairs"]
+    assert pairs["active"] < pairs["of"], pairs
+    assert p.extra["active_pairs"], "the solution came near no pair left out"
+    assert all(a["pairs"] > 0 and a["status"] == "Solve_Succeeded" for a in p.extra["active_pairs"])
+    assert p.ok, p.reason
+    assert p.extra["edges_invalid"] == 0 and _edges_valid(sc, p)

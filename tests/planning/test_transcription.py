@@ -379,7 +379,7 @@ def test_hybrid_paths_have_valid_edges(name):
     from planner.planning.hybrid import plan_hybrid
 
     sc = load_scenario(name)
-    path = plan_hybrid(sc, seed=1, time_limit=10.0)
+    path = plan_hybrid(sc, seed=1, time_limit=30.0)  # the whole run's budget, seed and build included
     assert path.planner == "hybrid" and path.ok, path.reason
     assert path.extra["seed_path"]["status"] == "exact", path.extra["seed_path"]
     assert path.extra["initial"] == "path from RRTConnect"

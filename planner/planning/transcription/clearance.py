@@ -321,3 +321,36 @@ def initial_direction(item: Item, g0: Parts, g1: Parts) -> np.ndarray:
         return n
     G = direction_grid(item.n_aux)
     return G[int(np.argmax(separation(item, g0, g1, G)))].copy()
+
+
+#: kinds of the pairs of a robot part and an obstacle (the pairs :func:`active_pairs` may leave out)
+OBSTACLE_KINDS = ("base-disc", "base-box", "platform-disc", "platform-box", "cable-disc", "cable-box")
+
+
+def gap_bound(item: Item, g0: Parts, g1: Parts) -> float:
+    """A lower bound [m] of the item's slack over the interval (the distance between the
+    convex hulls of the part's vertices at both steps and the obstacle's, minus ``R``):
+    the distance of the two point sets' centroids less both sets' radii about them."""
+    X = np.array([np.asarray(x, dtype=float) for x in part_points(item, g0, g1)])
+    V = obstacle_points(item)
+    cx, cv = X.mean(axis=0), V.mean(axis=0)
+    rx = float(np.linalg.norm(X - cx, axis=1).max())
+    rv = float(np.linalg.norm(V - cv, axis=1).max())
+    return float(np.linalg.norm(cx - cv)) - rx - rv - item.R
+
+
+def active_pairs(items: tuple[Item, ...], robot: Robot, yaw: np.ndarray, X: np.ndarray,
+                 distance: float) -> np.ndarray:
+    """(N - 1, n_items) bool: the pairs to constrain over each step interval of the states
+    X (N, 3 + 2p): every pair of the robot's own parts, and each part-obstacle pair whose
+    :func:`gap_bound` over that interval is below ``distance`` [m]."""
+    X = np.asarray(X, dtype=float)
+    out = np.ones((len(X) - 1, len(items)), dtype=bool)
+    prunable = [i for i, it in enumerate(items) if it.kind in OBSTACLE_KINDS]
+    g0 = parts_at(robot, yaw, X[0])
+    for k in range(len(X) - 1):
+        g1 = parts_at(robot, yaw, X[k + 1])
+        for i in prunable:
+            out[k, i] = gap_bound(items[i], g0, g1) < distance
+        g0 = g1
+    return out

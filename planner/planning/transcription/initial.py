@@ -107,7 +107,6 @@ def decision_vector(built, scenario: Scenario, X: np.ndarray, rws: np.ndarray, d
     yaw = built.yaw
     S = built.steps - 1
     w = np.zeros((S, lay.size))
-    g0 = clr.parts_at(robot, yaw, X[0])
     for k in range(S):
         x = X[k + 1]
         w[k, lay.x:lay.x + lay.nx] = x
@@ -123,8 +122,20 @@ def decision_vector(built, scenario: Scenario, X: np.ndarray, rws: np.ndarray, d
         for r, i in enumerate(lay.lo_var):
             w[k, lay.lo + r] = lo[i]
         w[k, lay.t:lay.t + T.size] = T.ravel()
-        g1 = clr.Parts(x[:3], list(bases[:, :2]), list(a), list(b))
-        for it, (ao, na) in zip(built.items, lay.aux):
-            w[k, ao:ao + na] = clr.initial_direction(it, g0, g1)
-        g0 = g1
+    fill_directions(w, built, robot, X, built.active)
     return w.ravel()
+
+
+def fill_directions(w: np.ndarray, built, robot, X: np.ndarray, mask: np.ndarray | None) -> None:
+    """Set, in the blocks ``w`` (N - 1, size), the separating direction of every clearance
+    pair selected by ``mask`` (N - 1, n_items) (None: all) to
+    :func:`~planner.planning.transcription.clearance.initial_direction` at the states X
+    (N, 3 + 2p); the others are left as they are."""
+    lay = built.layout
+    g0 = clr.parts_at(robot, built.yaw, X[0])
+    for k in range(len(X) - 1):
+        g1 = clr.parts_at(robot, built.yaw, X[k + 1])
+        for i, (it, (ao, na)) in enumerate(zip(built.items, lay.aux)):
+            if na and (mask is None or mask[k, i]):
+                w[k, ao:ao + na] = clr.initial_direction(it, g0, g1)
+        g0 = g1

@@ -22,7 +22,8 @@ from planner.model.config import Configuration
 from planner.planning.path import Path, PathState
 from planner.planning.transcription import problem as pb
 from planner.planning.transcription.check import check_states
-from planner.planning.transcription.initial import decision_vector, default_initial, state_of
+from planner.planning.transcription import clearance as clr
+from planner.planning.transcription.initial import decision_vector, default_initial, fill_directions, state_of
 from planner.planning.transcription.seed import fit_to_seed
 from planner.planning.transcription.settings import Settings, resolve
 from planner.planning.transcription.tables import step_rws
@@ -40,7 +41,14 @@ OBJECTIVE = "-k3 sum mu + k4 sum |base step|^2"
 MARGIN_REPAIRS = 3
 #: keyword arguments of :func:`plan_transcription` that are not settings (the rest go to
 #: :func:`planner.planning.transcription.settings.resolve`)
-RUN_KEYWORDS = ("margin_repairs", "progress", "progress_every", "fit_seed", "deadline")
+RUN_KEYWORDS = ("margin_repairs", "progress", "progress_every", "fit_seed", "deadline", "active_distance")
+#: [m] a part-obstacle pair gets rows over a step interval only where a lower bound of its
+#: slack there is below this (:func:`planner.planning.transcription.clearance.active_pairs`)
+ACTIVE_DISTANCE = 1.0
+#: re-solves allowed to add the pairs the solution came near (within ACTIVE_DISTANCE)
+ACTIVE_ROUNDS = 3
+#: pairs are left out only when at most this share of all (pair, step) rows would stay
+PRUNE_SHARE = 0.5
 #: names of the NLP's row kinds (:mod:`.problem`) in reports
 KIND_NAMES = {pb.EQ: "Euler step", pb.LE: "margin epigraph", pb.GE: "clearance", pb.LEN: "cable length",
               pb.DIST: "base distance", pb.VBASE: "base speed", pb.VPLAT: "platform speed", pb.LRATE: "cable speed",
@@ -114,10 +122,13 @@ def variable_bounds(built: pb.Built, scenario: Scenario, settings: Settings) -> 
                 col = lay.t + t_index(s, sign, o, lay.n_other)
                 lb[:, col] = t_min[j]
                 ub[:, col] = t_max[j]
-    for ao, na in lay.aux:
+    for i, (ao, na) in enumerate(lay.aux):
         if na:
             lb[:, ao:ao + na] = -1.0
             ub[:, ao:ao + na] = 1.0
+            if built.active is not None:  # the directions of pairs without rows are fixed
+                off = ~built.active[:, i]
+                lb[off, ao:ao + na] = ub[off, ao:ao + na] = 0.0
     return lb.ravel(), ub.ravel()
 
 
@@ -158,7 +169,8 @@ def advice(status: str, report=None) -> str:
 def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: float | None = None,
                        initial: Path | None = None, margin_repairs: int = MARGIN_REPAIRS,
                        progress: Callable[[int, float, float], None] | None = None, progress_every: float = 5.0,
-                       fit_seed: bool = True, deadline: float | None = None, **options) -> Path:
+                       fit_seed: bool = True, deadline: float | None = None,
+                       active_distance: float | None = ACTIVE_DISTANCE, **options) -> Path:
     """Plan ``scenario`` by direct transcription (see the module docstring).
 
     ``seed`` is recorded only (the method is deterministic); ``time_limit`` [s] bounds
@@ -203,8 +215,6 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
     seg = st.segment_of_step()
     rws = step_rws(scenario, seg, st.waypoint_steps)
     q = rws.shape[1]
-    built, hit = pb.get_built(scenario, st.steps, st.platform_z, q, ipopt_options(st))
-    build_time = 0.0 if hit else built.build_time
     if initial is None:
         X0 = default_initial(scenario, st.steps, st.waypoint_steps)
         init_kind = "straight lines"
@@ -215,20 +225,27 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
             X0 = initial_from_path(initial, st.steps, st.waypoint_steps)
         init_kind = f"path from {initial.planner}"
     X0[0] = state_of(scenario.start.platform, scenario.start.bases)
+    items = clr.clearance_items(scenario, st.platform_z)
+    yaw = np.asarray(scenario.start.bases, dtype=float)[:, 2]
+    active = None if active_distance is None else clr.active_pairs(items, robot, yaw, X0, float(active_distance))
+    if active is not None and active.sum() > PRUNE_SHARE * active.size:
+        active = None  # little to leave out: the full program (cached across guesses, no re-solves)
+    built, hit = pb.get_built(scenario, st.steps, st.platform_z, q, ipopt_options(st), active)
+    build_time = 0.0 if hit else built.build_time
     w0 = decision_vector(built, scenario, X0, rws, st.dt, st.margin_min)
     lbx, ubx = variable_bounds(built, scenario, st)
     outside = float(np.max(np.maximum(lbx - w0, w0 - ubx), initial=0.0))
     w0 = np.clip(w0, lbx, ubx)
-    lbg, ubg = pb.row_bounds(built, robot, scenario.planning.d_min, st.base_speed, st.platform_speed, st.cable_speed)
-    safety = pb.safety_rows(built)
-    lbg = np.where(safety & np.isfinite(lbg), lbg + SAFETY, lbg)
-    ubg = np.where(pb.safety_upper(built) & np.isfinite(ubg), ubg - SAFETY, ubg)
+    lbg, ubg = _row_bounds(built, scenario, st)
     par = np.r_[X0[0], st.dt, st.k3, st.k4, rws[1:].reshape(-1)]
     violation = {**start_violation(built, w0, par, lbg, ubg, lbx, ubx), "bounds": outside}
-    built.deadline.deadline = min(np.inf if time_limit is None else time.perf_counter() + float(time_limit),
-                                  np.inf if deadline is None else float(deadline))
+    end_time = min(np.inf if time_limit is None else time.perf_counter() + float(time_limit),
+                   np.inf if deadline is None else float(deadline))
+    built.deadline.deadline = end_time
     inf_pr0 = None
     repairs: list[dict] = []
+    activations: list[dict] = []
+    resolve_kind = None  # what the current solve re-solves for: None, "repair" or "activation"
     solve_time, iters = 0.0, 0
     kept = None  # the last solve IPOPT accepted, kept when a repair's re-solve does not succeed
     while True:
@@ -244,18 +261,40 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
         n_it = int(stats.get("iter_count", 0))
         iters += n_it
         w = np.asarray(sol["x"], dtype=float).ravel()
-        if repairs:
-            repairs[-1].update(status=status, iterations=n_it, solve_time=dt_solve)
-            if status not in SUCCESS:  # keep the previous solution; say why the repair stopped
+        if resolve_kind is not None:
+            (repairs if resolve_kind == "repair" else activations)[-1].update(
+                status=status, iterations=n_it, solve_time=dt_solve)
+            if resolve_kind == "repair" and status not in SUCCESS:  # keep the previous solution
                 break
         P, B, epi = _states(built, scenario, st, X0[:1], w)
         report = check_states(scenario, st, P, B, rws, tol=st.tol, epigraph_mu=epi)
         kept = (sol, status, n_it, w, P, B, epi, report)
-        if (status not in SUCCESS or not report.only_edge_margins or len(repairs) >= margin_repairs
-                or time.perf_counter() >= built.deadline.deadline):
+        if time.perf_counter() >= end_time or status not in SUCCESS:
+            break
+        if active is not None and len(activations) < ACTIVE_ROUNDS:
+            X = np.c_[P, B[:, :, :2].reshape(st.steps, -1)]
+            need = clr.active_pairs(items, robot, yaw, X, float(active_distance)) & ~active
+            if need.any():
+                active = active | need
+                activations.append({"pairs": int(need.sum()), "steps": sorted({int(k) + 2 for k in np.where(need)[0]})})
+                mu_cols = np.arange(st.steps - 1) * built.layout.size + built.layout.mu
+                floors = lbx[mu_cols].copy()
+                built, hit = pb.get_built(scenario, st.steps, st.platform_z, q, ipopt_options(st), active)
+                build_time += 0.0 if hit else built.build_time
+                built.deadline.deadline = end_time
+                lbx, ubx = variable_bounds(built, scenario, st)
+                lbx[mu_cols] = floors
+                lbg, ubg = _row_bounds(built, scenario, st)
+                blocks = built.layout.blocks(w, st.steps).copy()
+                fill_directions(blocks, built, robot, X, need)
+                w0 = np.clip(blocks.ravel(), lbx, ubx)
+                resolve_kind = "activation"
+                continue
+        if not report.only_edge_margins or len(repairs) >= margin_repairs:
             break
         repairs.append(_raise_margin_floors(lbx, built.layout, st, report))
         w0 = np.clip(w, lbx, ubx)
+        resolve_kind = "repair"
     sol, status, last_iters, w, P, B, epi, report = kept
     mu = report.margins
     states = []
@@ -289,11 +328,24 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
         "epigraph_margins": [float(v) for v in epi], "check": report.summary(10),
         "check_worst": {k: float(v) for k, v in report.worst.items()}, "k3": st.k3, "k4": st.k4,
         "edges_checked": report.edges_checked, "edges_invalid": report.edges_invalid,
-        "margin_repairs": repairs, "start_violation": violation, "inf_pr0": inf_pr0, "seed_fit": fit_info,
+        "margin_repairs": repairs, "active_pairs": activations,
+        "clearance_pairs": {"items": len(items), "distance": active_distance,
+                            "active": None if active is None else int(active.sum()),
+                            "of": len(items) * (st.steps - 1)},
+        "start_violation": violation, "inf_pr0": inf_pr0, "seed_fit": fit_info,
     }
     return Path(robot=robot.name, scenario=scenario.name, planner="transcription", seed=seed,
                 planning_time=total, status="exact" if ok else "failed", reason=reason,
                 objective=OBJECTIVE, states=states, extra=extra)
+
+
+def _row_bounds(built: pb.Built, scenario: Scenario, st: Settings) -> tuple[np.ndarray, np.ndarray]:
+    """(lbg, ubg) of the built rows with the planner's safety margins."""
+    lbg, ubg = pb.row_bounds(built, scenario.robot, scenario.planning.d_min, st.base_speed, st.platform_speed,
+                             st.cable_speed)
+    lbg = np.where(pb.safety_rows(built) & np.isfinite(lbg), lbg + SAFETY, lbg)
+    ubg = np.where(pb.safety_upper(built) & np.isfinite(ubg), ubg - SAFETY, ubg)
+    return lbg, ubg
 
 
 def _states(built: pb.Built, scenario: Scenario, st: Settings, x_start: np.ndarray,

@@ -91,25 +91,29 @@ class Built:
     build_time: float
     yaw: np.ndarray
     deadline: object
+    active: np.ndarray | None = None  # (S, n_items) bool: pairs with rows per step (None: all)
 
 
 _CACHE: dict = {}
 
 
 def structure_key(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int,
-                  ipopt: tuple) -> tuple:
+                  ipopt: tuple, active: np.ndarray | None = None) -> tuple:
     return (scenario.robot, tuple(np.round(np.asarray(scenario.start.bases)[:, 2], 12)), int(steps),
-            scenario.obstacles, float(scenario.planning.clearance), tuple(map(float, z_range)), int(q), ipopt)
+            scenario.obstacles, float(scenario.planning.clearance), tuple(map(float, z_range)), int(q), ipopt,
+            None if active is None else (np.shape(active), np.packbits(active).tobytes()))
 
 
 def get_built(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int,
-              ipopt: dict) -> tuple[Built, bool]:
-    """The cached build for this structure (built on first use); (built, cache hit)."""
-    key = structure_key(scenario, steps, z_range, q, tuple(sorted(ipopt.items())))
+              ipopt: dict, active: np.ndarray | None = None) -> tuple[Built, bool]:
+    """The cached build for this structure (built on first use); (built, cache hit).
+    ``active`` (S, n_items) bool selects the clearance pairs that get rows at each decided
+    step (None: every pair at every step)."""
+    key = structure_key(scenario, steps, z_range, q, tuple(sorted(ipopt.items())), active)
     hit = _CACHE.get(key)
     if hit is not None:
         return hit, True
-    built = build(scenario, steps, z_range, q, ipopt)
+    built = build(scenario, steps, z_range, q, ipopt, active)
     if len(_CACHE) >= 8:
         _CACHE.pop(next(iter(_CACHE)))
     _CACHE[key] = built
@@ -149,8 +153,11 @@ def geometry(robot, yaw: np.ndarray, x):
     return p, m, a, b, d, L2, L, u
 
 
-def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, ipopt: dict) -> Built:
-    """Build the NLP and its IPOPT solver (see the module docstring)."""
+def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, ipopt: dict,
+          active: np.ndarray | None = None) -> Built:
+    """Build the NLP and its IPOPT solver (see the module docstring); ``active`` as for
+    :func:`get_built` (the separating directions of the pairs left out stay in the layout
+    and are fixed by their bounds)."""
     import casadi as ca
 
     t0 = time.perf_counter()
@@ -176,60 +183,79 @@ def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, 
     layout = Layout(nx, M_, P_, len(pairs), n_other, lo_var, tuple(aux), off, x_o, v_o, mu_o, hi_o, lo_o, t_o)
     S = steps - 1
     n_param = nx + 3 + S * q * 3
-    # one step as an SX function: (x_{e-1}, block_e, rws_e, dt, k3, k4) -> (rows, cost)
+    # one step as an SX function: (x_{e-1}, block_e, rws_e, dt, k3, k4) -> (rows, cost), one
+    # per distinct set of active clearance pairs
     xp_s = ca.SX.sym("x_prev", nx)
     blk = ca.SX.sym("block", layout.size)
     rws_s = ca.SX.sym("rws", 3 * q)
     dt, k3, k4 = ca.SX.sym("dt"), ca.SX.sym("k3"), ca.SX.sym("k4")
-    g, kinds, idx, idx2 = [], [], [], []
 
-    def add(expr, kind, i=-1, i2=-1):
-        n = expr.numel() if hasattr(expr, "numel") else 1
-        g.append(expr)
-        kinds.extend([kind] * n)
-        idx.extend([i] * n)
-        idx2.extend([i2] * n)
+    def make_step(mask: tuple[bool, ...]):
+        g, kinds, idx, idx2 = [], [], [], []
 
-    p0, m0, a0, b0, _, _, L_prev, _ = geometry(robot, yaw, xp_s)
-    x = blk[x_o:x_o + nx]
-    v = blk[v_o:v_o + nx]
-    mu = blk[mu_o]
-    hi = [blk[hi_o + i] for i in range(M_)]
-    lo = [blk[lo_o + lo_var.index(i)] if i in lo_var else float(rows.t_min[i]) for i in range(M_)]
-    tt = blk[t_o:t_o + 2 * len(pairs) * n_other]
-    # Euler transition
-    add(x - xp_s - dt * v, EQ)
-    p, m, a, b, d, L2, L, u = geometry(robot, yaw, x)
-    # cable lengths and length rates
-    for i in range(M_):
-        add(L2[i], LEN, i)
-        add((L[i] - L_prev[i]) / dt, LRATE, i)
-    # speeds
-    add(ca.dot(v[0:3], v[0:3]), VPLAT)
-    for j in range(P_):
-        vj = v[3 + 2 * j:5 + 2 * j]
-        add(ca.dot(vj, vj), VBASE, j)
-    # capacity margin epigraph
-    rws = ca.reshape(rws_s, 3, q).T  # (q, 3)
-    for expr, kind in mg.margin_rows(u, mu, hi, lo, tt, rows, pairs, rws, lo_var):
-        add(expr, kind)
-    # clearances and base-base distances over the interval from the previous step
-    g0, g1 = clr.Parts(p0, m0, a0, b0), clr.Parts(p, m, a, b)
-    for it, (ao, na) in zip(items, aux):
-        sep, unit = clr.rows(it, g0, g1, blk[ao:ao + na])
-        for expr in sep:
-            if it.kind in clr.DISTANCE_KINDS:
-                add(expr, DIST, it.part, it.other)
-            else:
-                add(expr, GE)
-        add(unit, UNIT)
-    # objective
-    f_step = -k3 * mu
-    for j in range(P_):
-        dm = m[j] - xp_s[3 + 2 * j:5 + 2 * j]
-        f_step = f_step + k4 * ca.dot(dm, dm)
-    step = ca.Function("step", [xp_s, blk, rws_s, dt, k3, k4], [ca.vertcat(*g), f_step])
-    kinds, idx, idx2 = kinds * S, idx * S, idx2 * S
+        def add(expr, kind, i=-1, i2=-1):
+            n = expr.numel() if hasattr(expr, "numel") else 1
+            g.append(expr)
+            kinds.extend([kind] * n)
+            idx.extend([i] * n)
+            idx2.extend([i2] * n)
+
+        p0, m0, a0, b0, _, _, L_prev, _ = geometry(robot, yaw, xp_s)
+        x = blk[x_o:x_o + nx]
+        v = blk[v_o:v_o + nx]
+        mu = blk[mu_o]
+        hi = [blk[hi_o + i] for i in range(M_)]
+        lo = [blk[lo_o + lo_var.index(i)] if i in lo_var else float(rows.t_min[i]) for i in range(M_)]
+        tt = blk[t_o:t_o + 2 * len(pairs) * n_other]
+        # Euler transition
+        add(x - xp_s - dt * v, EQ)
+        p, m, a, b, d, L2, L, u = geometry(robot, yaw, x)
+        # cable lengths and length rates
+        for i in range(M_):
+            add(L2[i], LEN, i)
+            add((L[i] - L_prev[i]) / dt, LRATE, i)
+        # speeds
+        add(ca.dot(v[0:3], v[0:3]), VPLAT)
+        for j in range(P_):
+            vj = v[3 + 2 * j:5 + 2 * j]
+            add(ca.dot(vj, vj), VBASE, j)
+        # capacity margin epigraph
+        rws = ca.reshape(rws_s, 3, q).T  # (q, 3)
+        for expr, kind in mg.margin_rows(u, mu, hi, lo, tt, rows, pairs, rws, lo_var):
+            add(expr, kind)
+        # clearances and base-base distances over the interval from the previous step
+        g0, g1 = clr.Parts(p0, m0, a0, b0), clr.Parts(p, m, a, b)
+        for it, (ao, na), on in zip(items, aux, mask):
+            if not on:
+                continue
+            sep, unit = clr.rows(it, g0, g1, blk[ao:ao + na])
+            for expr in sep:
+                if it.kind in clr.DISTANCE_KINDS:
+                    add(expr, DIST, it.part, it.other)
+                else:
+                    add(expr, GE)
+            add(unit, UNIT)
+        # objective
+        f_step = -k3 * mu
+        for j in range(P_):
+            dm = m[j] - xp_s[3 + 2 * j:5 + 2 * j]
+            f_step = f_step + k4 * ca.dot(dm, dm)
+        fun = ca.Function("step", [xp_s, blk, rws_s, dt, k3, k4], [ca.vertcat(*g), f_step])
+        return fun, kinds, idx, idx2
+
+    masks = np.ones((S, len(items)), dtype=bool) if active is None else np.asarray(active, dtype=bool)
+    if masks.shape != (S, len(items)):
+        raise ValueError(f"active pairs: expected shape {(S, len(items))}, got {masks.shape}")
+    step_of: dict = {}
+    kinds, idx, idx2 = [], [], []
+    for k in range(S):
+        key = tuple(bool(v) for v in masks[k])
+        if key not in step_of:
+            step_of[key] = make_step(key)
+        _, kk, ii, ii2 = step_of[key]
+        kinds += kk
+        idx += ii
+        idx2 += ii2
     # the whole program in SX: each step's expressions inlined (see the module docstring;
     # an MX ``step.map(S)`` builds in 0.3 s instead of 1.5-2 s but IPOPT then needs 3 s
     # instead of 2 s on mopick_test, its Hessian evaluations being five times slower)
@@ -241,6 +267,7 @@ def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, 
     Xp = ca.horzcat(x0, Wm[x_o:x_o + nx, 0:S - 1]) if S > 1 else x0
     gs, f = [], 0
     for k in range(S):
+        step = step_of[tuple(bool(v) for v in masks[k])][0]
         gk, fk = step(Xp[:, k], Wm[:, k], Rm[:, k], par[nx], par[nx + 1], par[nx + 2])
         gs.append(gk)
         f = f + fk
@@ -252,7 +279,7 @@ def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, 
     solver = ca.nlpsol("transcription", "ipopt", nlp, opts)
     return Built(solver, layout, np.array(kinds, dtype=np.int64), np.array(idx, dtype=np.int64),
                  np.array(idx2, dtype=np.int64), rows, pairs, items, steps, q, n_param,
-                 time.perf_counter() - t0, yaw, deadline)
+                 time.perf_counter() - t0, yaw, deadline, None if active is None else masks.copy())
 
 
 def safety_rows(built: Built) -> np.ndarray:
