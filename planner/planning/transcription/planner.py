@@ -6,8 +6,13 @@ the states and the edges between them independently (:mod:`.check`), and return 
 with one state per step: the exact capacity margin from the fast evaluator, the binding
 constraints' names from the reference margin, and the segment of each step. The status
 is ``exact`` only when IPOPT reports success and the independent check passes; otherwise
-``failed`` with IPOPT's status and the first violations as the reason (the states are
-still returned, so a failure can be inspected).
+``failed`` with IPOPT's status, the first violations and what to try as the reason (the
+states are still returned, so a failure can be inspected).
+
+From a path (``initial``) the timing is first fitted to it so that the NLP starts feasible
+(:mod:`.seed`). Part-obstacle clearance pairs far from the initial guess get no rows
+(:func:`planner.planning.transcription.clearance.active_pairs`, when that leaves out at
+least half of them); the pairs a solution comes near are added and the program re-solved.
 """
 
 from __future__ import annotations

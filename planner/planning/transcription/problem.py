@@ -28,7 +28,10 @@ on the problem's structure (robot and base yaws, N, obstacles and clearance, the
 height range that prunes clearance pairs, the number of required-wrench vertices) and is
 cached on that key: start, way-points, dt, weights, margin_min, bounds and the required
 wrenches are parameters or bounds given at solve time, so repeat solves (warm starts,
-benchmarks) skip the build.
+benchmarks) skip the build. A build may also leave out the rows of chosen clearance pairs
+at chosen steps (``active``, part of the key): each distinct set of pairs gets its own step
+function, and the separating directions of the pairs left out stay in the layout, fixed by
+their bounds.
 """
 
 from __future__ import annotations
