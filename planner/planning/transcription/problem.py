@@ -156,6 +156,23 @@ def geometry(robot, yaw: np.ndarray, x):
     return p, m, a, b, d, L2, L, u
 
 
+def parts_vector(p, m, a, b):
+    """The robot's parts at one state as one column: platform (3), base positions (2 each),
+    exits and anchors (3 each)."""
+    import casadi as ca
+
+    return ca.vertcat(p, *m, *a, *b)
+
+
+def unpack_parts(pv, p: int, m: int) -> clr.Parts:
+    """:class:`~planner.planning.transcription.clearance.Parts` of a :func:`parts_vector`
+    with ``p`` bases and ``m`` cables."""
+    o = 3 + 2 * p
+    return clr.Parts(pv[0:3], [pv[3 + 2 * j:5 + 2 * j] for j in range(p)],
+                     [pv[o + 3 * i:o + 3 * i + 3] for i in range(m)],
+                     [pv[o + 3 * m + 3 * i:o + 3 * m + 3 * i + 3] for i in range(m)])
+
+
 def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, ipopt: dict,
           active: np.ndarray | None = None) -> Built:
     """Build the NLP and its IPOPT solver (see the module docstring); ``active`` as for
@@ -186,14 +203,15 @@ def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, 
     layout = Layout(nx, M_, P_, len(pairs), n_other, lo_var, tuple(aux), off, x_o, v_o, mu_o, hi_o, lo_o, t_o)
     S = steps - 1
     n_param = nx + 3 + S * q * 3
-    # one step as an SX function: (x_{e-1}, block_e, rws_e, dt, k3, k4) -> (rows, cost), one
-    # per distinct set of active clearance pairs
+    # one step's rows without the clearances as an SX function: (x_{e-1}, block_e, rws_e,
+    # dt, k3, k4) -> (rows, cost); each clearance pair's rows as one (parts_{e-1}, parts_e,
+    # direction) -> rows, the parts of every state computed once (:func:`parts_vector`)
     xp_s = ca.SX.sym("x_prev", nx)
     blk = ca.SX.sym("block", layout.size)
     rws_s = ca.SX.sym("rws", 3 * q)
     dt, k3, k4 = ca.SX.sym("dt"), ca.SX.sym("k3"), ca.SX.sym("k4")
 
-    def make_step(mask: tuple[bool, ...]):
+    def collector():
         g, kinds, idx, idx2 = [], [], [], []
 
         def add(expr, kind, i=-1, i2=-1):
@@ -203,62 +221,68 @@ def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, 
             idx.extend([i] * n)
             idx2.extend([i2] * n)
 
-        p0, m0, a0, b0, _, _, L_prev, _ = geometry(robot, yaw, xp_s)
-        x = blk[x_o:x_o + nx]
-        v = blk[v_o:v_o + nx]
-        mu = blk[mu_o]
-        hi = [blk[hi_o + i] for i in range(M_)]
-        lo = [blk[lo_o + lo_var.index(i)] if i in lo_var else float(rows.t_min[i]) for i in range(M_)]
-        tt = blk[t_o:t_o + 2 * len(pairs) * n_other]
-        # Euler transition
-        add(x - xp_s - dt * v, EQ)
-        p, m, a, b, d, L2, L, u = geometry(robot, yaw, x)
-        # cable lengths and length rates
-        for i in range(M_):
-            add(L2[i], LEN, i)
-            add((L[i] - L_prev[i]) / dt, LRATE, i)
-        # speeds
-        add(ca.dot(v[0:3], v[0:3]), VPLAT)
-        for j in range(P_):
-            vj = v[3 + 2 * j:5 + 2 * j]
-            add(ca.dot(vj, vj), VBASE, j)
-        # capacity margin epigraph
-        rws = ca.reshape(rws_s, 3, q).T  # (q, 3)
-        for expr, kind in mg.margin_rows(u, mu, hi, lo, tt, rows, pairs, rws, lo_var):
-            add(expr, kind)
-        # clearances and base-base distances over the interval from the previous step
-        g0, g1 = clr.Parts(p0, m0, a0, b0), clr.Parts(p, m, a, b)
-        for it, (ao, na), on in zip(items, aux, mask):
-            if not on:
-                continue
-            sep, unit = clr.rows(it, g0, g1, blk[ao:ao + na])
-            for expr in sep:
-                if it.kind in clr.DISTANCE_KINDS:
-                    add(expr, DIST, it.part, it.other)
-                else:
-                    add(expr, GE)
-            add(unit, UNIT)
-        # objective
-        f_step = -k3 * mu
-        for j in range(P_):
-            dm = m[j] - xp_s[3 + 2 * j:5 + 2 * j]
-            f_step = f_step + k4 * ca.dot(dm, dm)
-        fun = ca.Function("step", [xp_s, blk, rws_s, dt, k3, k4], [ca.vertcat(*g), f_step])
-        return fun, kinds, idx, idx2
+        return g, kinds, idx, idx2, add
+
+    g, c_kinds, c_idx, c_idx2, add = collector()
+    _, _, _, _, _, _, L_prev, _ = geometry(robot, yaw, xp_s)
+    x = blk[x_o:x_o + nx]
+    v = blk[v_o:v_o + nx]
+    mu = blk[mu_o]
+    hi = [blk[hi_o + i] for i in range(M_)]
+    lo = [blk[lo_o + lo_var.index(i)] if i in lo_var else float(rows.t_min[i]) for i in range(M_)]
+    tt = blk[t_o:t_o + 2 * len(pairs) * n_other]
+    # Euler transition
+    add(x - xp_s - dt * v, EQ)
+    p, m, a, b, d, L2, L, u = geometry(robot, yaw, x)
+    # cable lengths and length rates
+    for i in range(M_):
+        add(L2[i], LEN, i)
+        add((L[i] - L_prev[i]) / dt, LRATE, i)
+    # speeds
+    add(ca.dot(v[0:3], v[0:3]), VPLAT)
+    for j in range(P_):
+        vj = v[3 + 2 * j:5 + 2 * j]
+        add(ca.dot(vj, vj), VBASE, j)
+    # capacity margin epigraph
+    rws = ca.reshape(rws_s, 3, q).T  # (q, 3)
+    for expr, kind in mg.margin_rows(u, mu, hi, lo, tt, rows, pairs, rws, lo_var):
+        add(expr, kind)
+    # objective
+    f_step = -k3 * mu
+    for j in range(P_):
+        dm = m[j] - xp_s[3 + 2 * j:5 + 2 * j]
+        f_step = f_step + k4 * ca.dot(dm, dm)
+    common = ca.Function("step", [xp_s, blk, rws_s, dt, k3, k4], [ca.vertcat(*g), f_step])
+    x_s = ca.SX.sym("x", nx)
+    parts_fn = ca.Function("parts", [x_s], [parts_vector(*geometry(robot, yaw, x_s)[:4])])
+    pv0, pv1 = ca.SX.sym("parts0", parts_fn.size1_out(0)), ca.SX.sym("parts1", parts_fn.size1_out(0))
+    g0, g1 = unpack_parts(pv0, P_, M_), unpack_parts(pv1, P_, M_)
+    pair_fns = []
+    for it, (_, na) in zip(items, aux):
+        g, kinds_i, idx_i, idx2_i, add = collector()
+        n_s = ca.SX.sym("n", na)
+        sep, unit = clr.rows(it, g0, g1, n_s)
+        for expr in sep:
+            if it.kind in clr.DISTANCE_KINDS:
+                add(expr, DIST, it.part, it.other)
+            else:
+                add(expr, GE)
+        add(unit, UNIT)
+        pair_fns.append((ca.Function("pair", [pv0, pv1, n_s], [ca.vertcat(*g)]), kinds_i, idx_i, idx2_i))
 
     masks = np.ones((S, len(items)), dtype=bool) if active is None else np.asarray(active, dtype=bool)
     if masks.shape != (S, len(items)):
         raise ValueError(f"active pairs: expected shape {(S, len(items))}, got {masks.shape}")
-    step_of: dict = {}
     kinds, idx, idx2 = [], [], []
     for k in range(S):
-        key = tuple(bool(v) for v in masks[k])
-        if key not in step_of:
-            step_of[key] = make_step(key)
-        _, kk, ii, ii2 = step_of[key]
-        kinds += kk
-        idx += ii
-        idx2 += ii2
+        kinds += c_kinds
+        idx += c_idx
+        idx2 += c_idx2
+        for i in np.where(masks[k])[0]:
+            _, kk, ii, ii2 = pair_fns[i]
+            kinds += kk
+            idx += ii
+            idx2 += ii2
     # the whole program in SX: each step's expressions inlined (see the module docstring;
     # an MX ``step.map(S)`` builds in 0.3 s instead of 1.5-2 s but IPOPT then needs 3 s
     # instead of 2 s on mopick_test, its Hessian evaluations being five times slower)
@@ -269,10 +293,15 @@ def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, 
     Rm = ca.reshape(par[nx + 3:], 3 * q, S)
     Xp = ca.horzcat(x0, Wm[x_o:x_o + nx, 0:S - 1]) if S > 1 else x0
     gs, f = [], 0
+    pv_prev = parts_fn(x0)
     for k in range(S):
-        step = step_of[tuple(bool(v) for v in masks[k])][0]
-        gk, fk = step(Xp[:, k], Wm[:, k], Rm[:, k], par[nx], par[nx + 1], par[nx + 2])
+        gk, fk = common(Xp[:, k], Wm[:, k], Rm[:, k], par[nx], par[nx + 1], par[nx + 2])
+        pv = parts_fn(Wm[x_o:x_o + nx, k])
         gs.append(gk)
+        for i in np.where(masks[k])[0]:
+            ao, na = aux[i]
+            gs.append(pair_fns[i][0](pv_prev, pv, Wm[ao:ao + na, k]))
+        pv_prev = pv
         f = f + fk
     G = ca.vertcat(*gs)
     nlp = {"x": w, "p": par, "f": f, "g": G}
