@@ -150,3 +150,25 @@ def test_pairs_left_out_come_back_when_the_solution_nears_them(monkeypatch):
     assert all(a["pairs"] > 0 and a["status"] == "Solve_Succeeded" for a in p.extra["active_pairs"])
     assert p.ok, p.reason
     assert p.extra["edges_invalid"] == 0 and _edges_valid(sc, p)
+
+
+def test_max_margin_direction_is_the_hull_distance():
+    """In the plane the least row value of the direction is the distance from the origin
+    of the rows' convex hull (shapely), and no grid direction does better; where the
+    origin is inside the hull there is none."""
+    from shapely.geometry import MultiPoint, Point
+
+    from planner.planning.transcription.clearance import direction_grid, max_margin_direction
+
+    rng = np.random.default_rng(11)
+    grid = direction_grid(2)
+    for _ in range(50):
+        D = rng.normal(size=(int(rng.integers(1, 9)), 2)) * 0.5 + rng.normal(size=2) * 2.0
+        n = max_margin_direction(D)
+        hull = MultiPoint([tuple(d) for d in D]).convex_hull
+        if hull.contains(Point(0, 0)) or hull.distance(Point(0, 0)) < 1e-9:
+            assert n is None
+            continue
+        assert n is not None and abs(np.linalg.norm(n) - 1.0) < 1e-12
+        assert (D @ n).min() == pytest.approx(hull.distance(Point(0, 0)), abs=1e-9)
+        assert (grid @ D.T).min(axis=1).max() <= (D @ n).min() + 1e-12
