@@ -121,7 +121,8 @@ def plan_hybrid(scenario: Scenario, seed: int | None = None, time_limit: float |
                 seed_info["retry"] += f" (no retry from straight lines: {max(left(), 0.0):.1f} s left)"
     if usable and (out is None or not out.ok):
         why = (f"no time left for IPOPT after the seed planner ({time.perf_counter() - t0:.1f} s of {time_limit} s)"
-               if out is None else out.reason)
+               if out is None else out.reason.split("; try ")[0])
+        why += "; for an optimized path try more time (--time), more steps or a lower --margin-min"
         tx = None if out is None else {k: out.extra.get(k) for k in (
             "ipopt_status", "iterations", "build_time", "solve_time", "initial", "start_violation", "seed_fit")}
         return Path(robot=first.robot, scenario=first.scenario, planner=PLANNER_NAME, seed=first.seed,
