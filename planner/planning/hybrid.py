@@ -124,7 +124,8 @@ def plan_hybrid(scenario: Scenario, seed: int | None = None, time_limit: float |
                if out is None else out.reason.split("; try ")[0])
         why += "; for an optimized path try more time (--time), more steps or a lower --margin-min"
         tx = None if out is None else {k: out.extra.get(k) for k in (
-            "ipopt_status", "iterations", "build_time", "solve_time", "initial", "start_violation", "seed_fit")}
+            "ipopt_status", "iterations", "build_time", "solve_time", "initial", "start_violation", "inf_pr0", "seed_fit",
+            "clearance_pairs")}
         return Path(robot=first.robot, scenario=first.scenario, planner=PLANNER_NAME, seed=first.seed,
                     planning_time=time.perf_counter() - t0, status="exact", reason="", objective=first.objective,
                     states=first.states, extra={**first.extra, "not_optimized": why, "seed_path": seed_info,
