@@ -18,6 +18,7 @@ import csv
 import io
 import os
 import platform
+import re
 import sys
 from pathlib import Path as FsPath
 
@@ -85,6 +86,7 @@ def main() -> None:
     write_text_atomic(out / "steps.csv", buf.getvalue())
     groups = {s: [r for r in rows if r["start"] == s] for s in dict.fromkeys(r["start"] for r in rows)}
     cmd = "python scripts/bench_transcription_steps.py " + " ".join(sys.argv[1:])
+    cmd = re.sub(r"(?<![\w.])/(home|root|tmp|work)/", r"<\1>/", cmd)  # no machine paths in results
     lines = [f"# Transcription solve time against the number of steps ({sc.name})", "",
              f"Command: `{cmd.strip()}`  ",
              f"Machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}; "

@@ -19,6 +19,7 @@ import argparse
 import json
 import os
 import platform
+import re
 import subprocess
 import sys
 from pathlib import Path as FsPath
@@ -92,6 +93,7 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     (out / "before_after.json").write_text(json.dumps(rows, indent=1) + "\n")
     cmd = "python scripts/compare_transcription_versions.py " + " ".join(sys.argv[1:])
+    cmd = re.sub(r"(?<![\w.])/(home|root|tmp|work)/", r"<\1>/", cmd)  # no machine paths in results
     lines = ["# Transcription and hybrid: old and new code side by side", "",
              f"Command: `{cmd.strip()}`  ",
              f"Machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}; one run each, "
