@@ -28,7 +28,10 @@ on the problem's structure (robot and base yaws, N, obstacles and clearance, the
 height range that prunes clearance pairs, the number of required-wrench vertices) and is
 cached on that key: start, way-points, dt, weights, margin_min, bounds and the required
 wrenches are parameters or bounds given at solve time, so repeat solves (warm starts,
-benchmarks) skip the build.
+benchmarks) skip the build. A build may also leave out the rows of chosen clearance pairs
+at chosen steps (``active``, part of the key): each distinct set of pairs gets its own step
+function, and the separating directions of the pairs left out stay in the layout, fixed by
+their bounds.
 """
 
 from __future__ import annotations
@@ -43,8 +46,9 @@ from planner.planning.transcription import margin as mg
 from planner.planning.transcription.tables import TensionRows, facet_pairs, tension_rows
 from planner.scenario.model import Scenario
 
-#: row kinds (lower, upper bound looked up per solve, see :func:`row_bounds`)
-EQ, LE, GE, LEN, DIST, VBASE, VPLAT, LRATE = range(8)
+#: row kinds (lower, upper bound looked up per solve, see :func:`row_bounds`); UNIT: the
+#: separating directions' ``1 - |n|^2 >= 0`` (no safety margin: a unit direction is feasible)
+EQ, LE, GE, LEN, DIST, VBASE, VPLAT, LRATE, UNIT = range(9)
 
 
 @dataclass(frozen=True)
@@ -90,25 +94,29 @@ class Built:
     build_time: float
     yaw: np.ndarray
     deadline: object
+    active: np.ndarray | None = None  # (S, n_items) bool: pairs with rows per step (None: all)
 
 
 _CACHE: dict = {}
 
 
 def structure_key(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int,
-                  ipopt: tuple) -> tuple:
+                  ipopt: tuple, active: np.ndarray | None = None) -> tuple:
     return (scenario.robot, tuple(np.round(np.asarray(scenario.start.bases)[:, 2], 12)), int(steps),
-            scenario.obstacles, float(scenario.planning.clearance), tuple(map(float, z_range)), int(q), ipopt)
+            scenario.obstacles, float(scenario.planning.clearance), tuple(map(float, z_range)), int(q), ipopt,
+            None if active is None else (np.shape(active), np.packbits(active).tobytes()))
 
 
 def get_built(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int,
-              ipopt: dict) -> tuple[Built, bool]:
-    """The cached build for this structure (built on first use); (built, cache hit)."""
-    key = structure_key(scenario, steps, z_range, q, tuple(sorted(ipopt.items())))
+              ipopt: dict, active: np.ndarray | None = None) -> tuple[Built, bool]:
+    """The cached build for this structure (built on first use); (built, cache hit).
+    ``active`` (S, n_items) bool selects the clearance pairs that get rows at each decided
+    step (None: every pair at every step)."""
+    key = structure_key(scenario, steps, z_range, q, tuple(sorted(ipopt.items())), active)
     hit = _CACHE.get(key)
     if hit is not None:
         return hit, True
-    built = build(scenario, steps, z_range, q, ipopt)
+    built = build(scenario, steps, z_range, q, ipopt, active)
     if len(_CACHE) >= 8:
         _CACHE.pop(next(iter(_CACHE)))
     _CACHE[key] = built
@@ -148,8 +156,28 @@ def geometry(robot, yaw: np.ndarray, x):
     return p, m, a, b, d, L2, L, u
 
 
-def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, ipopt: dict) -> Built:
-    """Build the NLP and its IPOPT solver (see the module docstring)."""
+def parts_vector(p, m, a, b):
+    """The robot's parts at one state as one column: platform (3), base positions (2 each),
+    exits and anchors (3 each)."""
+    import casadi as ca
+
+    return ca.vertcat(p, *m, *a, *b)
+
+
+def unpack_parts(pv, p: int, m: int) -> clr.Parts:
+    """:class:`~planner.planning.transcription.clearance.Parts` of a :func:`parts_vector`
+    with ``p`` bases and ``m`` cables."""
+    o = 3 + 2 * p
+    return clr.Parts(pv[0:3], [pv[3 + 2 * j:5 + 2 * j] for j in range(p)],
+                     [pv[o + 3 * i:o + 3 * i + 3] for i in range(m)],
+                     [pv[o + 3 * m + 3 * i:o + 3 * m + 3 * i + 3] for i in range(m)])
+
+
+def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, ipopt: dict,
+          active: np.ndarray | None = None) -> Built:
+    """Build the NLP and its IPOPT solver (see the module docstring); ``active`` as for
+    :func:`get_built` (the separating directions of the pairs left out stay in the layout
+    and are fixed by their bounds)."""
     import casadi as ca
 
     t0 = time.perf_counter()
@@ -175,21 +203,28 @@ def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, 
     layout = Layout(nx, M_, P_, len(pairs), n_other, lo_var, tuple(aux), off, x_o, v_o, mu_o, hi_o, lo_o, t_o)
     S = steps - 1
     n_param = nx + 3 + S * q * 3
-    # one step as an SX function: (x_{e-1}, block_e, rws_e, dt, k3, k4) -> (rows, cost)
+    # one step's rows without the clearances as an SX function: (x_{e-1}, block_e, rws_e,
+    # dt, k3, k4) -> (rows, cost); each clearance pair's rows as one (parts_{e-1}, parts_e,
+    # direction) -> rows, the parts of every state computed once (:func:`parts_vector`)
     xp_s = ca.SX.sym("x_prev", nx)
     blk = ca.SX.sym("block", layout.size)
     rws_s = ca.SX.sym("rws", 3 * q)
     dt, k3, k4 = ca.SX.sym("dt"), ca.SX.sym("k3"), ca.SX.sym("k4")
-    g, kinds, idx, idx2 = [], [], [], []
 
-    def add(expr, kind, i=-1, i2=-1):
-        n = expr.numel() if hasattr(expr, "numel") else 1
-        g.append(expr)
-        kinds.extend([kind] * n)
-        idx.extend([i] * n)
-        idx2.extend([i2] * n)
+    def collector():
+        g, kinds, idx, idx2 = [], [], [], []
 
-    p0, m0, a0, b0, _, _, L_prev, _ = geometry(robot, yaw, xp_s)
+        def add(expr, kind, i=-1, i2=-1):
+            n = expr.numel() if hasattr(expr, "numel") else 1
+            g.append(expr)
+            kinds.extend([kind] * n)
+            idx.extend([i] * n)
+            idx2.extend([i2] * n)
+
+        return g, kinds, idx, idx2, add
+
+    g, c_kinds, c_idx, c_idx2, add = collector()
+    _, _, _, _, _, _, L_prev, _ = geometry(robot, yaw, xp_s)
     x = blk[x_o:x_o + nx]
     v = blk[v_o:v_o + nx]
     mu = blk[mu_o]
@@ -212,23 +247,42 @@ def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, 
     rws = ca.reshape(rws_s, 3, q).T  # (q, 3)
     for expr, kind in mg.margin_rows(u, mu, hi, lo, tt, rows, pairs, rws, lo_var):
         add(expr, kind)
-    # clearances and base-base distances over the interval from the previous step
-    g0, g1 = clr.Parts(p0, m0, a0, b0), clr.Parts(p, m, a, b)
-    for it, (ao, na) in zip(items, aux):
-        sep, unit = clr.rows(it, g0, g1, blk[ao:ao + na])
-        for expr in sep:
-            if it.kind in clr.DISTANCE_KINDS:
-                add(expr, DIST, it.part, it.other)
-            else:
-                add(expr, GE)
-        add(unit, GE)
     # objective
     f_step = -k3 * mu
     for j in range(P_):
         dm = m[j] - xp_s[3 + 2 * j:5 + 2 * j]
         f_step = f_step + k4 * ca.dot(dm, dm)
-    step = ca.Function("step", [xp_s, blk, rws_s, dt, k3, k4], [ca.vertcat(*g), f_step])
-    kinds, idx, idx2 = kinds * S, idx * S, idx2 * S
+    common = ca.Function("step", [xp_s, blk, rws_s, dt, k3, k4], [ca.vertcat(*g), f_step])
+    x_s = ca.SX.sym("x", nx)
+    parts_fn = ca.Function("parts", [x_s], [parts_vector(*geometry(robot, yaw, x_s)[:4])])
+    pv0, pv1 = ca.SX.sym("parts0", parts_fn.size1_out(0)), ca.SX.sym("parts1", parts_fn.size1_out(0))
+    g0, g1 = unpack_parts(pv0, P_, M_), unpack_parts(pv1, P_, M_)
+    pair_fns = []
+    for it, (_, na) in zip(items, aux):
+        g, kinds_i, idx_i, idx2_i, add = collector()
+        n_s = ca.SX.sym("n", na)
+        sep, unit = clr.rows(it, g0, g1, n_s)
+        for expr in sep:
+            if it.kind in clr.DISTANCE_KINDS:
+                add(expr, DIST, it.part, it.other)
+            else:
+                add(expr, GE)
+        add(unit, UNIT)
+        pair_fns.append((ca.Function("pair", [pv0, pv1, n_s], [ca.vertcat(*g)]), kinds_i, idx_i, idx2_i))
+
+    masks = np.ones((S, len(items)), dtype=bool) if active is None else np.asarray(active, dtype=bool)
+    if masks.shape != (S, len(items)):
+        raise ValueError(f"active pairs: expected shape {(S, len(items))}, got {masks.shape}")
+    kinds, idx, idx2 = [], [], []
+    for k in range(S):
+        kinds += c_kinds
+        idx += c_idx
+        idx2 += c_idx2
+        for i in np.where(masks[k])[0]:
+            _, kk, ii, ii2 = pair_fns[i]
+            kinds += kk
+            idx += ii
+            idx2 += ii2
     # the whole program in SX: each step's expressions inlined (see the module docstring;
     # an MX ``step.map(S)`` builds in 0.3 s instead of 1.5-2 s but IPOPT then needs 3 s
     # instead of 2 s on mopick_test, its Hessian evaluations being five times slower)
@@ -239,9 +293,15 @@ def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, 
     Rm = ca.reshape(par[nx + 3:], 3 * q, S)
     Xp = ca.horzcat(x0, Wm[x_o:x_o + nx, 0:S - 1]) if S > 1 else x0
     gs, f = [], 0
+    pv_prev = parts_fn(x0)
     for k in range(S):
-        gk, fk = step(Xp[:, k], Wm[:, k], Rm[:, k], par[nx], par[nx + 1], par[nx + 2])
+        gk, fk = common(Xp[:, k], Wm[:, k], Rm[:, k], par[nx], par[nx + 1], par[nx + 2])
+        pv = parts_fn(Wm[x_o:x_o + nx, k])
         gs.append(gk)
+        for i in np.where(masks[k])[0]:
+            ao, na = aux[i]
+            gs.append(pair_fns[i][0](pv_prev, pv, Wm[ao:ao + na, k]))
+        pv_prev = pv
         f = f + fk
     G = ca.vertcat(*gs)
     nlp = {"x": w, "p": par, "f": f, "g": G}
@@ -251,7 +311,7 @@ def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, 
     solver = ca.nlpsol("transcription", "ipopt", nlp, opts)
     return Built(solver, layout, np.array(kinds, dtype=np.int64), np.array(idx, dtype=np.int64),
                  np.array(idx2, dtype=np.int64), rows, pairs, items, steps, q, n_param,
-                 time.perf_counter() - t0, yaw, deadline)
+                 time.perf_counter() - t0, yaw, deadline, None if active is None else masks.copy())
 
 
 def safety_rows(built: Built) -> np.ndarray:
@@ -334,7 +394,7 @@ def row_bounds(built: Built, robot, d_min: float, base_speed, platform_speed: fl
     lb = np.zeros(len(kinds))
     ub = np.zeros(len(kinds))
     lb[kinds == LE] = -np.inf
-    ub[kinds == GE] = np.inf
+    ub[(kinds == GE) | (kinds == UNIT)] = np.inf
     lmin = np.array([c.length[0] for c in robot.cables])
     lmax = np.array([c.length[1] for c in robot.cables])
     sel = kinds == LEN
