@@ -13,8 +13,10 @@ from planner.planning.validity import ValidityChecker
 from planner.scenario import load_scenario
 
 #: time limits of the planners that need more than 0.5 s: FMT and BFMT search one batch of
-#: samples (200 here, so they finish well inside the limit even on a loaded machine)
-SLOW = {"FMT": 10.0, "BFMT": 10.0, "SORRTstar": 3.0}
+#: samples (200 here, so they finish well inside the limit even on a loaded machine); PRM and
+#: PRMstar return as soon as their roadmap connects the goal, which on a loaded 2-core
+#: machine (two processes besides the test) took more than 0.5 s in some runs
+SLOW = {"FMT": 10.0, "BFMT": 10.0, "SORRTstar": 3.0, "PRM": 3.0, "PRMstar": 3.0}
 BATCH = {"FMT": 200, "BFMT": 200}
 
 
