@@ -25,6 +25,9 @@ import sys
 from pathlib import Path as FsPath
 
 ROOT = FsPath(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from planner.atomic import write_text_atomic  # noqa: E402
 
 CHILD = r"""
 import json, sys, time
@@ -91,7 +94,7 @@ def main() -> None:
                 print(json.dumps(r), flush=True)
     out = FsPath(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "before_after.json").write_text(json.dumps(rows, indent=1) + "\n")
+    write_text_atomic(out / "before_after.json", json.dumps(rows, indent=1) + "\n")
     cmd = "python scripts/compare_transcription_versions.py " + " ".join(sys.argv[1:])
     cmd = re.sub(r"(?<![\w.])/(home|root|tmp|work)/", r"<\1>/", cmd)  # no machine paths in results
     lines = ["# Transcription and hybrid: old and new code side by side", "",
@@ -107,7 +110,7 @@ def main() -> None:
     lines += ["", "start violation: the largest violation of a row or bound of the NLP at its start point (new code "
               "only); inf_pr(0): IPOPT's primal infeasibility at iteration 0, after it pushes the start into the "
               "bounds' interior; not optimized: the hybrid returned its validated seed path (IPOPT's reason)."]
-    (out / "before_after.md").write_text("\n".join(lines) + "\n")
+    write_text_atomic(out / "before_after.md", "\n".join(lines) + "\n")
     print("\n".join(lines))
 
 
