@@ -101,6 +101,15 @@ def timed_ok(rec: dict) -> bool | None:
     return bool(rec.get("trajectory_verified"))
 
 
+def _load() -> str:
+    import os
+
+    try:
+        return ", ".join(f"{v:.1f}" for v in os.getloadavg())
+    except OSError:
+        return "unknown"
+
+
 def _median(values):
     vals = [v for v in values if v is not None]
     return statistics.median(vals) if vals else None
@@ -131,6 +140,8 @@ def main(argv=None) -> int:
     ap.add_argument("--ompl-time", type=float, default=10.0, help="s per segment")
     ap.add_argument("--scenario-time", type=float, default=60.0, help="s per scenario")
     ap.add_argument("--generous", type=float, default=60.0, help="s per segment of the solvability runs")
+    ap.add_argument("--scenario-rooms", type=int, default=None,
+                    help="run the scenario-level planners on the first N rooms only (default: all)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", default="results/robustness")
     ap.add_argument("--fresh", action="store_true", help="discard stored runs")
@@ -153,7 +164,8 @@ def main(argv=None) -> int:
     ompl = [p for p in args.ompl.split(",") if p]
     scen = [p for p in args.scenario_planners.split(",") if p]
     records = run_group(files, ompl, args.ompl_time, out / "bench" / "ompl", args.workers)
-    records += run_group(files, scen, args.scenario_time, out / "bench" / "scenario", args.workers)
+    scen_files = files[:args.scenario_rooms] if args.scenario_rooms else files
+    records += run_group(scen_files, scen, args.scenario_time, out / "bench" / "scenario", args.workers)
     solved_rooms = {r["scenario"] for r in records if success(r)}
     unsolved = [f for f in files if f.stem not in solved_rooms]
     generous = run_group(unsolved, ["RRTConnect"], args.generous, out / "bench" / "generous", args.workers, runs=3)
@@ -170,6 +182,7 @@ def main(argv=None) -> int:
     rows = []
     for planner in ompl + scen:
         recs = [r for r in records if r["planner"] == planner and r["scenario"] in solvable]
+        n_rooms = len({r["scenario"] for r in records if r["planner"] == planner})
         ok = [r for r in recs if success(r)]
         timed = [timed_ok(r) for r in ok]
         fails = Counter(f"{r.get('failure')}: {(r.get('reason') or r.get('verify_problem') or '')[:90]}"
@@ -179,7 +192,7 @@ def main(argv=None) -> int:
         rows.append({
             "planner": planner, "budget_s": args.ompl_time if planner in ompl else args.scenario_time,
             "budget_per": "segment" if planner in ompl else "scenario",
-            "rooms": len(recs), "solved": len(ok), "rate": len(ok) / len(recs) if recs else None,
+            "rooms": len(recs), "rooms_run": n_rooms, "solved": len(ok), "rate": len(ok) / len(recs) if recs else None,
             "planner_says_solved": sum(1 for r in recs if r.get("planner_solved", r.get("solved"))),
             "timed_verified": sum(1 for t in timed if t), "timed_failed": sum(1 for t in timed if t is False),
             "median_time_s": _median(r["planning_time"] for r in ok),
@@ -211,9 +224,11 @@ def main(argv=None) -> int:
 
     lines = [f"# Robustness: {len(keys)} generated rooms ({args.robot})", "",
              f"Command: `python scripts/bench_robustness.py --rooms {args.rooms} --seed {args.seed} --robot {args.robot} "
-             f"--workers {args.workers}` ({args.workers} workers on this machine). Rooms: `{out / 'rooms'}` "
+             f"--workers {args.workers}" + (f" --scenario-rooms {args.scenario_rooms}" if args.scenario_rooms else "")
+             + f"` ({args.workers} workers on this machine; load average {_load()}). Rooms: `{out / 'rooms'}` "
              f"(rooms.json has each room's seed and difficulty). Budgets: OMPL planners {args.ompl_time:g} s per segment, "
-             f"scenario-level planners {args.scenario_time:g} s per scenario, one seed per room.", "",
+             f"scenario-level planners {args.scenario_time:g} s per scenario"
+             + (f" on the first {args.scenario_rooms} rooms" if args.scenario_rooms else "") + ", one seed per room.", "",
              f"Solvable rooms (solved by some planner, or by RRTConnect with {args.generous:g} s per segment and 3 seeds): "
              f"**{len(solvable)} of {len(keys)}**. Rates are over the solvable rooms. A success is a path the "
              "benchmark's independent re-check accepts; 'timed + verified' counts successes whose toppra "

@@ -18,7 +18,8 @@ from planner.errors import InputError
 from planner.scenario.model import Scenario
 
 #: solver options of the transcription (and hybrid) planner: name -> (type, least value, largest value)
-SOLVER_OPTIONS = {"tol": (float, 0.0, 1.0), "max_iter": (int, 1, 2 ** 31 - 1), "margin_repairs": (int, 0, 100)}
+SOLVER_OPTIONS = {"tol": (float, 0.0, 1.0), "max_iter": (int, 1, 2 ** 31 - 1), "margin_repairs": (int, 0, 100),
+                  "active_distance": (float, 0.0, 1e3)}
 TABLE_PLANNERS = ("transcription", "hybrid")
 
 
