@@ -178,10 +178,12 @@ class Trajectory:
             ts = np.r_[ts, T]
         return ts
 
-    def dense_times(self, dt: float = 0.002, min_per_piece: int = 400, max_per_piece: int = 5000) -> np.ndarray:
+    def dense_times(self, dt: float = 0.002, min_per_piece: int = 400, max_per_piece: int = 200_000) -> np.ndarray:
         """Times for checking limits: per piece uniformly every ``dt`` s (between
         ``min_per_piece`` and ``max_per_piece`` samples) plus the piece's own grid points
-        and the midpoints between them."""
+        and the midpoints between them. The cap is high enough that a long piece is still
+        checked every ``dt`` (with a cap of 5,000 a 100 s piece was checked every 20 ms and
+        a 6 ms wide yaw-acceleration peak 4 % over its limit reached the exported file)."""
         parts = [[self.duration]]
         for k, p in enumerate(self.pieces):
             n = int(np.clip(np.ceil(p.duration / dt), min_per_piece, max_per_piece))
