@@ -270,8 +270,10 @@ def main(argv=None) -> int:
     a1.set_xticks(x, names, rotation=20)
     a1.set_ylabel("rooms solved [%]")
     a1.set_ylim(0, 105)
-    a1.set_title(f"Success on {len(solvable)} solvable generated rooms")
-    a1.legend(loc="lower left", fontsize=8)
+    a1.set_title(f"Success on {len(solvable)} solvable generated rooms"
+                 + (f"\n(scenario-level planners: the first {args.scenario_rooms})" if args.scenario_rooms else ""),
+                 fontsize=10)
+    a1.legend(loc="upper center", fontsize=8, bbox_to_anchor=(0.5, -0.18), ncol=2)
     for planner in names:
         ts = sorted(r["planning_time"] for r in records if r["planner"] == planner and r["scenario"] in solvable
                     and success(r))
