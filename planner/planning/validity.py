@@ -291,9 +291,10 @@ class ValidityChecker:
         where the platform comes within a sample spacing of a base body."""
         k = self.samples(c0, c1)
         s = np.linspace(0.0, 1.0, k + 1)[1:]
-        mus = self._check_at(c0, c1, s)
-        if mus is None:
+        checked = self._check_at(c0, c1, s)
+        if checked is None:
             return False
+        mus, poses, bases = checked
         if not turn and self.world.d_min > 0 and not bases_keep_apart(c0.bases, c1.bases, self.world.d_min):
             return False
         if self._refine <= 1:
@@ -306,7 +307,8 @@ class ValidityChecker:
         # the platform and the base bodies are checked at their real sizes (no clearance
         # to cover the motion between samples): where they come within a sample spacing
         # of each other, refine too
-        gap = self._platform_base_gap(c0, c1, np.concatenate([[0.0], s]))
+        gap = self._platform_base_gap(np.concatenate([np.asarray(c0.platform, dtype=float)[None], poses]),
+                                      np.concatenate([np.asarray(c0.bases, dtype=float)[None], bases]))
         close |= np.minimum(gap[:-1], gap[1:]) < self.step
         near = np.nonzero(close)[0]
         if len(near) == 0:
@@ -315,14 +317,13 @@ class ValidityChecker:
         fine = ((near[:, None] + inner[None, :]) / k).reshape(-1)
         return self._check_at(c0, c1, fine) is not None
 
-    def _platform_base_gap(self, c0: Configuration, c1: Configuration, s: np.ndarray) -> np.ndarray:
+    def _platform_base_gap(self, poses: np.ndarray, bases: np.ndarray) -> np.ndarray:
         """Least gap [m] (k,) between the platform's bounding sphere and the base bodies'
-        bounding cylinders at fractions ``s`` (k,) of the edge (negative where they may
-        overlap)."""
-        poses, bases = interpolate(c0, c1, s)
+        bounding cylinders at poses (k, n_pose) and layouts (k, p, 3) (negative where they
+        may overlap)."""
         ix, iy, iz, r_plat = self._plat_index
         x = poses[:, ix]
-        y = poses[:, iy] if iy >= 0 else np.zeros(len(s))
+        y = poses[:, iy] if iy >= 0 else np.zeros(len(poses))
         z = poses[:, iz]
         horiz = np.hypot(bases[:, :, 0] - x[:, None], bases[:, :, 1] - y[:, None]) - self.world._base_reach[None]
         vert = z[:, None] - self.world._base_height[None]
@@ -354,9 +355,9 @@ class ValidityChecker:
                 return v.reason, f"{v.reason} {v.detail} at s = {s:.3f} of the {where}"
         return "unknown", "invalid (no sample explains it)"
 
-    def _check_at(self, c0: Configuration, c1: Configuration, s: np.ndarray) -> np.ndarray | None:
-        """Every check at fractions ``s`` (k,) of the edge; the margins (k,) (NaN where not
-        computed), or None at the first failure."""
+    def _check_at(self, c0: Configuration, c1: Configuration, s: np.ndarray):
+        """Every check at fractions ``s`` (k,) of the edge: (margins (k,) (NaN where not
+        computed), poses (k, n_pose), layouts (k, p, 3)), or None at the first failure."""
         poses, bases = interpolate(c0, c1, s)
         codes = np.empty(len(s), dtype=np.int64)
         mus = np.empty(len(s))
@@ -368,7 +369,7 @@ class ValidityChecker:
                 return None
             if code != VALID and not self.resolve(code, Configuration(poses[q], bases[q])):
                 return None
-        return mus
+        return mus, poses, bases
 
 
 def bases_keep_apart(b0: np.ndarray, b1: np.ndarray, d_min: float) -> bool:
