@@ -13,11 +13,16 @@ silences the notices (the test suite sets it: its tests compare stderr).
 
 numba compiles one kernel at a time (a process-wide lock). On a cold cache the OMPL
 planner therefore starts :func:`compile_margin_in_background` first: a second process
-compiles the single-configuration capacity-margin kernel (the largest one, about a quarter
-of a cold ``mcdpr plan``) into the shared on-disk cache while this process compiles the
-statics and collision kernels, then loads it from the cache (:func:`wait_for`). Any
-failure of the helper only means this process compiles the kernel itself.
-``MCDPR_PARALLEL_COMPILE=0`` turns it off.
+compiles into the shared on-disk cache, in two stages, what this process would otherwise
+compile after the statics and collision kernels:
+
+1. the single-configuration capacity-margin kernel (the largest one, about 40 % of a cold
+   ``mcdpr plan``), then says so on its stdout (:func:`wait_for_margin`);
+2. the batch validity kernel of the edge checks (``classify_configs``), once this process
+   has put the collision kernel it calls into the cache, then exits (:func:`wait_for`).
+
+This process loads each from the cache when it needs it. Any failure of the helper only
+means this process compiles the kernel itself. ``MCDPR_PARALLEL_COMPILE=0`` turns it off.
 
 numba's cache is keyed by each function's own source file: a cached caller is not
 recompiled when only a callee's file changed. A developer who edits a kernel should clear
@@ -29,6 +34,7 @@ from __future__ import annotations
 
 import atexit
 import os
+import selectors
 import subprocess
 import sys
 import time
@@ -149,8 +155,8 @@ def compile_margin_in_background() -> subprocess.Popen | None:
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([root, *filter(None, [os.environ.get("PYTHONPATH")])]),
            "MCDPR_COMPILE_NOTICE": "0"}
     try:
-        proc = subprocess.Popen([sys.executable, "-m", "planner.kernels", "margin"], env=env,
-                                stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        proc = subprocess.Popen([sys.executable, "-m", "planner.kernels", "margin", "checks"], env=env,
+                                stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
     except OSError:
         return None
     _helper.append(proc)
@@ -159,8 +165,24 @@ def compile_margin_in_background() -> subprocess.Popen | None:
     return proc
 
 
+MARGIN_DONE = "margin compiled"  # the helper's stdout line after stage 1
+
+
+def wait_for_margin(proc: subprocess.Popen | None, timeout: float = 300.0) -> bool:
+    """Wait until a :func:`compile_margin_in_background` process has the margin kernel in
+    the cache (its stage 1); True when it has (False: no helper, it failed, or timed out)."""
+    if proc is None or proc.stdout is None:
+        return False
+    with selectors.DefaultSelector() as sel:
+        sel.register(proc.stdout, selectors.EVENT_READ)
+        if not sel.select(timeout):
+            return False
+    return proc.stdout.readline().decode(errors="replace").strip() == MARGIN_DONE
+
+
 def wait_for(proc: subprocess.Popen | None, timeout: float = 300.0) -> bool:
-    """Wait for a :func:`compile_margin_in_background` process; True when it succeeded."""
+    """Wait for a :func:`compile_margin_in_background` process to finish; True when it
+    succeeded."""
     if proc is None:
         return False
     try:
@@ -171,15 +193,43 @@ def wait_for(proc: subprocess.Popen | None, timeout: float = 300.0) -> bool:
 
 
 def _compile_margin() -> None:
-    """The helper's work: the zonotope-path kernel, for any zonotope-path robot (the
-    compiled code depends on the argument types only, the same for every such robot)."""
+    """Stage 1: the zonotope-path kernel, for any zonotope-path robot (the compiled code
+    depends on the argument types only, the same for every such robot)."""
     from planner.model.loader import load_robot
     from planner.wrench.fast_margin import MarginEvaluator
 
     MarginEvaluator(load_robot("mopick")).warm_up(batch=False)
 
 
+def example_checker():
+    """The validity checker stage 2 compiles with, and its start configuration (the
+    argument types, which are what numba specialises on, are the same for every scenario
+    of a zonotope-path robot; tests/test_kernels.py checks this on generated rooms)."""
+    from planner.planning.validity import ValidityChecker
+    from planner.scenario import load_scenario
+
+    sc = load_scenario("mopick_experiment")
+    return ValidityChecker(sc, 0.0, sc.planning.margin_min), sc.start
+
+
+def _compile_checks(wait_s: float = 30.0) -> None:
+    """Stage 2: ``classify_configs`` (through a one-configuration check), after waiting up
+    to ``wait_s`` for the planner's process to cache the collision kernel it calls (that
+    process compiles it first; compiling it here as well would only make this stage late)."""
+    from planner.collision.broad_phase import may_collide_at
+
+    deadline = time.monotonic() + wait_s
+    while not _in_cache(may_collide_at) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    checker, start = example_checker()
+    checker(start)
+
+
 if __name__ == "__main__":
-    if sys.argv[1:] != ["margin"]:
-        raise SystemExit("usage: python -m planner.kernels margin")
+    stages = sys.argv[1:]
+    if stages not in (["margin"], ["margin", "checks"]):
+        raise SystemExit("usage: python -m planner.kernels margin [checks]")
     _compile_margin()
+    print(MARGIN_DONE, flush=True)
+    if "checks" in stages:
+        _compile_checks()

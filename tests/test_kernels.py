@@ -78,3 +78,29 @@ def test_background_compile_helper_runs(tmp_path):
                        text=True, timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]
     assert any(p.suffix == ".nbi" and "_zono_single" in p.name for p in tmp_path.rglob("*")), list(tmp_path.rglob("*"))
+
+
+def _kernel_types(checker, start) -> tuple:
+    from numba import typeof
+
+    poses = np.array(start.platform, dtype=np.float64).reshape(1, -1)
+    bases = np.array(start.bases, dtype=np.float64).reshape((1, -1, 3))
+    return tuple(typeof(a) for a in (poses, bases, *checker.kernel_args))
+
+
+def test_the_helpers_second_stage_compiles_the_specialisation_planners_use():
+    """The helper compiles classify_configs with the shipped experiment's checker; numba
+    reuses that compiled code only for the same argument types, so they must be what a
+    planner's checker passes on other scenarios and on generated rooms, payload or not."""
+    from planner.kernels import example_checker
+    from planner.planning.validity import ValidityChecker
+    from planner.rooms import RoomRequest, generate_rooms
+    from planner.scenario import load_scenario
+
+    want = _kernel_types(*example_checker())
+    scenarios = [load_scenario(n) for n in ("mopick_test", "mopick_iterative", "warehouse")]
+    scenarios += [room.scenario for room in generate_rooms(RoomRequest("mopick", count=2, seed=11))]
+    for sc in scenarios:
+        for payload in (0.0, 0.4):
+            got = _kernel_types(ValidityChecker(sc, payload, sc.planning.margin_min), sc.start)
+            assert got == want, (sc.name, payload, [(i, g, w) for i, (g, w) in enumerate(zip(got, want)) if g != w])

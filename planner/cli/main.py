@@ -52,8 +52,18 @@ VALUE_OPTIONS = {"--platform", "--bases", "--wrench", "--payload", "--config", "
                  "--twist-box", "--duration", "--rate", "--time", "--seed", "--margin-min", "--rho-range", "--masses"}
 
 
+#: commands that plan with the OMPL planners, whose first run on a machine compiles kernels
+#: in a second process (planner.kernels) started before the parser imports the planners
+PLANNING_COMMANDS = ("plan", "run")
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] and argv[0] in PLANNING_COMMANDS and not {"-h", "--help"} & set(argv):
+        from planner.kernels import announce_compiles, compile_margin_in_background
+
+        announce_compiles(argv[0])
+        compile_margin_in_background()  # nothing on a warm cache; at most one per process
     parser = build_parser()
     args = parser.parse_args(join_negative_values(argv, VALUE_OPTIONS))
     if not getattr(args, "command", None):

@@ -14,8 +14,8 @@ from planner.cli.tda_cmd import add_configuration_arguments, configuration_from_
 from planner.errors import InputError
 from planner.model.config import Configuration, parse_bases, parse_numbers
 from planner.model.loader import load_robot
-from planner.wrench import capacity_margin, required_wrench_set
-from planner.wrench.workspace import parse_grid, plot_workspace, workspace_map
+
+# the wrench modules are imported where they are used (see tda_cmd)
 
 
 def register(sub) -> None:
@@ -70,6 +70,8 @@ def _is_workspace_json(path: Path) -> bool:
 
 
 def run_margin(args) -> int:
+    from planner.wrench import capacity_margin, required_wrench_set
+
     robot, config, payload, wrench = configuration_from_args(args)
     rws = required_wrench_set(robot, config, payload, _box(args.rws_box), wrench)
     res = capacity_margin(robot, config, rws, method=args.method)
@@ -109,6 +111,8 @@ def run_margin(args) -> int:
 
 
 def run_workspace(args) -> int:
+    from planner.wrench.workspace import parse_grid, plot_workspace, workspace_map
+
     robot = load_robot(args.robot)
     bases = parse_bases(args.bases)
     grid = parse_grid(robot, args.grid)

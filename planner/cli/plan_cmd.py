@@ -60,11 +60,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from planner.kernels import compile_margin_in_background
-
-    # on a machine's first run: start the helper before the planning modules are even
-    # imported (the planner waits for this same process, planner.kernels)
-    compile_margin_in_background()
+    # (on a machine's first run cli.main has started the kernel-compiling helper already)
     from planner.cli.planner_options import apply, parse_set
     from planner.planning.multi_segment import check_planner_name, plan_scenario
     from planner.scenario import load_scenario

@@ -9,10 +9,9 @@ import math
 import numpy as np
 
 from planner.errors import InputError
-from planner.model.config import Configuration, parse_bases, parse_numbers, read_config_file
-from planner.model.loader import load_robot
-from planner.statics.snapshot import statics_at
-from planner.tda import tension_distribution
+
+# the analysis modules are imported where they are used: every mcdpr command builds its
+# parser from this module, and most never compute a tension distribution
 
 
 def register(sub) -> None:
@@ -39,6 +38,9 @@ def add_configuration_arguments(p: argparse.ArgumentParser) -> None:
 
 def configuration_from_args(args) -> tuple:
     """(robot, configuration, payload, external wrench) from the shared arguments."""
+    from planner.model.config import Configuration, parse_bases, parse_numbers, read_config_file
+    from planner.model.loader import load_robot
+
     robot = load_robot(args.robot)
     data: dict = {}
     src = "command line"
@@ -72,6 +74,9 @@ def configuration_from_args(args) -> tuple:
 
 
 def run(args) -> int:
+    from planner.statics.snapshot import statics_at
+    from planner.tda import tension_distribution
+
     robot, config, payload, wrench = configuration_from_args(args)
     with_bases = not args.cdpr
     s = statics_at(robot, config)

@@ -242,14 +242,16 @@ def may_collide_at(a, b, L, u, pos, bases, cable_base, base_reach, base_height, 
     return 0, -1, -1
 
 
-@njit(cache=True)
 def may_collide(ra, pose, bases, base_reach, base_height, base_exact, platform_reach, platform_exact,
                 cable_radius, exit_trim, anchor_trim, crossable, obstacles, shapes, d_min):
     """:func:`may_collide_at` at a configuration: platform ``pose`` (n_pose,), ``bases``
     (p, 3); ``base_reach`` (p,) bounds each base's footprint radius about its origin,
     ``platform_reach`` the platform's radius about its origin; ``crossable`` (m, m) marks
     the cable pairs to test; ``obstacles`` (O, 6) boxes and ``shapes`` (O, 9) rows from
-    :func:`obstacle_boxes` and :func:`obstacle_shapes`."""
+    :func:`obstacle_boxes` and :func:`obstacle_shapes`. Three compiled calls from Python
+    rather than a compiled kernel of its own: the validity kernels call the same three, and
+    a kernel linking them would cost a machine's first run another LLVM optimisation of
+    the whole broad phase."""
     a, b, L, u = cable_geometry(ra, pose, bases)
     pos, _ = platform_frame(ra.model_code, pose)
     return may_collide_at(a, b, L, u, pos, bases, ra.cable_base, base_reach, base_height, base_exact,

@@ -35,7 +35,7 @@ from ompl import geometric as og
 from ompl import util as ou
 
 from planner.errors import InputError
-from planner.kernels import compile_margin_in_background, wait_for
+from planner.kernels import compile_margin_in_background, wait_for, wait_for_margin
 from planner.planning.compiled_check import CompiledCheck
 from planner.planning.goals import NoValidLayout, WaypointGoal, goal_vectors
 from planner.planning.path import Path, PathState
@@ -202,11 +202,14 @@ def warm_up(smap: StateSpaceMap, checker: ValidityChecker, compiled: CompiledChe
     v = smap.config_to_vector(smap.start, check=False)
     c = smap.vector_to_config(v)
     if helper is not None:
-        # on a cold cache: what needs no margin kernel first, while the helper compiles it
-        capacity_margin(checker.robot, c, checker.rws(c))
-        checker.world.check(c)
+        # on a cold cache: what needs no margin kernel first, while the helper compiles it;
+        # the collision kernel first of all, which the helper's second stage waits for
         warm_config_parts(np.array(c.platform, dtype=float), np.array(c.bases, dtype=float), checker.kernel_args)
-        wait_for(helper)
+        checker.world.check(c)
+        capacity_margin(checker.robot, c, checker.rws(c))
+        wait_for_margin(helper)
+        compiled.vector(v)
+        wait_for(helper)  # its second stage: the edge checks' kernel
     compiled.vector(v)
     checker.motion(c, c)
     checker.margin(c)

@@ -50,7 +50,7 @@ VALID, CABLE_LENGTH, MARGIN, MARGIN_IN_PYTHON, D_MIN, ASK_FCL, CONTACT, OUT_OF_B
 DEFINITE_FAILURES = (CABLE_LENGTH, MARGIN, D_MIN, CONTACT, OUT_OF_BOUNDS)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def classify_config(pose, bases, model_code, cable_base, exit_local, anchor_local, lmin, lmax,
                     zono, wrench_rows, cab, rowtab, row_cnt, subsets, rws, facets_only, margin_min,
                     base_reach, base_height, base_exact, platform_reach, platform_exact, cable_r,
@@ -224,9 +224,14 @@ class ValidityChecker:
         self.checks += 1
         # writeable copies: a Configuration's read-only arrays would compile a second
         # specialisation of the kernel (numba types read-only arrays apart)
-        pose = np.array(config.platform, dtype=np.float64)
-        bases = np.array(config.bases, dtype=np.float64)
-        return self.resolve(classify_config(pose, bases, *self.kernel_args)[0], config)
+        # (one batch of one: classify_config is inlined into its two callers and has no
+        # compiled entry of its own, one whole-stack LLVM optimisation fewer on a first run)
+        poses = np.array(config.platform, dtype=np.float64).reshape(1, -1)
+        bases = np.array(config.bases, dtype=np.float64).reshape((1, -1, 3))
+        codes = np.empty(1, dtype=np.int64)
+        mus = np.empty(1)
+        classify_configs(poses, bases, *self.kernel_args, codes, mus)
+        return self.resolve(int(codes[0]), config)
 
     def explain(self, config: Configuration) -> Verdict:
         _, _, L, _ = cable_geometry(self.robot.arrays, np.ascontiguousarray(config.platform),

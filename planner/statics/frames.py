@@ -33,7 +33,10 @@ def platform_frame(model_code: int, pose: np.ndarray):
     3 spatial6 [x, y, z, roll, pitch, yaw].
     """
     pos = np.zeros(3)
-    R = np.eye(3)
+    R = np.zeros((3, 3))
+    R[0, 0] = 1.0
+    R[1, 1] = 1.0
+    R[2, 2] = 1.0
     if model_code == 0:
         pos[0] = pose[0]
         pos[2] = pose[1]

@@ -17,15 +17,16 @@ def static_wrench_kernel(model_code: int, pose: np.ndarray, com: np.ndarray, mas
     """(6,) wrench the cables supply to hold ``mass`` [kg] at the platform com (platform
     frame) against gravity and the ``external`` wrench (6,)."""
     _, R = platform_frame(model_code, pose)
-    r = R @ com
+    r0 = R[0, 0] * com[0] + R[0, 1] * com[1] + R[0, 2] * com[2]  # R @ com, without BLAS
+    r1 = R[1, 0] * com[0] + R[1, 1] * com[1] + R[1, 2] * com[2]
     fz = -mass * gravity
     w = np.empty(6)
     # external wrench of the weight: [0, 0, fz; r x (0, 0, fz)]
     w[0] = -external[0]
     w[1] = -external[1]
     w[2] = -(fz + external[2])
-    w[3] = -(r[1] * fz + external[3])
-    w[4] = -(-r[0] * fz + external[4])
+    w[3] = -(r1 * fz + external[3])
+    w[4] = -(-r0 * fz + external[4])
     w[5] = -external[5]
     return w
 

@@ -12,7 +12,7 @@ from planner.model.robot import Robot
 from planner.statics.base_stability import (contact_resultants, normalized_zmp, tension_constraints,
                                             zmp_from_resultants)
 from planner.statics.frames import platform_frame
-from planner.statics.geometry import cable_geometry
+from planner.statics.geometry import cable_geometry_of, kernel_array
 from planner.statics.wrench_matrix import select_rows, wrench_matrix_full
 
 
@@ -68,7 +68,7 @@ class Statics:
 @njit(cache=True)
 def statics_kernel(ra, pose: np.ndarray, bases: np.ndarray, with_bases: bool):
     """Exits, anchors, lengths, unit vectors, W (n, m), G (R, m), h (R,) in one call."""
-    a, b, L, u = cable_geometry(ra, pose, bases)
+    a, b, L, u = cable_geometry_of(ra.model_code, ra.cable_base, ra.exit_local, ra.anchor_local, pose, bases)
     pos, _ = platform_frame(ra.model_code, pose)
     W = select_rows(wrench_matrix_full(b, u, pos), ra.wrench_rows)
     G, h = tension_constraints(ra, bases, a, u, with_bases)
@@ -77,5 +77,5 @@ def statics_kernel(ra, pose: np.ndarray, bases: np.ndarray, with_bases: bool):
 
 def statics_at(robot: Robot, config: Configuration, with_bases: bool = True) -> Statics:
     """Compute the cable geometry, wrench matrix and tension constraints at ``config``."""
-    out = statics_kernel(robot.arrays, config.platform, config.bases, with_bases)
+    out = statics_kernel(robot.arrays, kernel_array(config.platform), kernel_array(config.bases), with_bases)
     return Statics(robot, config, *out)

@@ -28,5 +28,6 @@ def select_rows(W6: np.ndarray, rows: np.ndarray) -> np.ndarray:
     """Keep the platform model's wrench rows: (len(rows), m)."""
     out = np.empty((rows.shape[0], W6.shape[1]))
     for k in range(rows.shape[0]):
-        out[k] = W6[rows[k]]
+        for i in range(W6.shape[1]):  # not ``out[k] = W6[rows[k]]``: see cable_geometry_of
+            out[k, i] = W6[rows[k], i]
     return out
