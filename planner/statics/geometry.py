@@ -54,8 +54,10 @@ def cable_geometry_of(model_code: int, cable_base: np.ndarray, exit_local: np.nd
         d1 = a[i, 1] - b[i, 1]
         d2 = a[i, 2] - b[i, 2]
         L[i] = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-        k = 1.0 / L[i] if L[i] > 0 else 1.0
-        u[i, 0] = d0 * k
-        u[i, 1] = d1 * k
-        u[i, 2] = d2 * k
+        # divided, not multiplied by 1 / L: the same round-off as the margin kernel's own
+        # geometry, so exact ties (symmetric layouts) break the same way in both
+        Li = L[i] if L[i] > 0 else 1.0
+        u[i, 0] = d0 / Li
+        u[i, 1] = d1 / Li
+        u[i, 2] = d2 / Li
     return a, b, L, u
