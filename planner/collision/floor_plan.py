@@ -47,16 +47,19 @@ def inflated(obstacle: Obstacle, base_radius: float, clearance: float = 0.0, mar
     return grown.buffer(grow, quad_segs=QUAD_SEGS)
 
 
-def free_space(scenario: Scenario, base_radius: float, margin: float = 0.0) -> BaseGeometry:
+def free_space(scenario: Scenario, base_radius: float, margin: float = 0.0, above: float | None = None) -> BaseGeometry:
     """Where the centre of a circular base of ``base_radius`` may stand: the floor bounds
     (shrunk by the radius) minus every obstacle inflated by radius plus clearance (and
-    ``margin`` [m] more, see :func:`inflated`)."""
+    ``margin`` [m] more, see :func:`inflated`). With ``above`` [m], only the obstacles
+    whose top plus clearance rises above that height count (e.g. what a body moving at
+    that height must go round)."""
     (x0, y0), (x1, y1) = scenario.floor
     floor = box(x0 + base_radius, y0 + base_radius, x1 - base_radius, y1 - base_radius)
     c = scenario.planning.clearance
-    if not scenario.obstacles:
+    obstacles = [o for o in scenario.obstacles if above is None or o.top + c > above]
+    if not obstacles:
         return floor
-    return floor.difference(unary_union([inflated(o, base_radius, c, margin) for o in scenario.obstacles]))
+    return floor.difference(unary_union([inflated(o, base_radius, c, margin) for o in obstacles]))
 
 
 def draw_floor_plan(ax, scenario: Scenario, base_radius: float | None = None) -> None:

@@ -154,6 +154,7 @@ class IterativeOptions:
     corridor: float = 1.0  # how far the lattice extends around start and goal [m]
     binding: bool = True  # name the binding constraints of every state (capacity_margin)
     sampled_layouts: int = 6  # departure: layouts from the goal search tried when the greedy fails (0: thesis)
+    via_spacing: float = 0.5  # departure: via points this far apart [m] when the greedy fails (0: thesis)
     max_combinations: int = 2_000_000  # largest grid product evaluated in one step
 
     @staticmethod
@@ -174,6 +175,8 @@ class IterativeOptions:
         for name in ("max_iterations", "oversample", "max_combinations"):
             if int(getattr(o, name)) < 1:
                 raise InputError("plan_iterative", name, f"must be >= 1, got {getattr(o, name)!r}")
+        if not (isinstance(o.via_spacing, (int, float)) and math.isfinite(o.via_spacing) and o.via_spacing >= 0):
+            raise InputError("plan_iterative", "via_spacing", f"must be a number >= 0 (0: off), got {o.via_spacing!r}")
         if int(o.refine) < 0:
             raise InputError("plan_iterative", "refine", f"must be >= 0, got {o.refine!r}")
         if not (math.isfinite(o.improve_tol) and o.improve_tol >= 0):
@@ -843,17 +846,19 @@ class SegmentResult:
 
 def plan_segment(scenario: Scenario, k: int, start: Configuration, checker: ValidityChecker,
                  opts: IterativeOptions, floor: _Floor | None = None, deadline: float = math.inf,
-                 hit_filter: _HitFilter | None = None, after: ValidityChecker | None = None) -> SegmentResult:
+                 hit_filter: _HitFilter | None = None, after: ValidityChecker | None = None,
+                 label: str | None = None) -> SegmentResult:
     """Plan segment ``k`` (to way-point k, 0-based) from ``start`` with Algorithms 1 and 2.
     ``after``: the checker of the payload carried out of the way-point where it changes
     (a pick or a place): the final layout must hold both. When the thesis' base search (one
     payload) ends at a layout that does not hold the load carried out, it is run again on
     the smaller of the two margins (a departure from the thesis, whose Algorithm 1 sees one
-    payload; recorded as ``both_payloads_search`` in the segment's statistics)."""
+    payload; recorded as ``both_payloads_search`` in the segment's statistics). ``label``
+    names the goal in reasons (default: way-point k + 1)."""
     t0 = _time.perf_counter()
     robot = scenario.robot
     wp = scenario.waypoints[k]
-    label = f"way-point {k + 1}"
+    label = label or f"way-point {k + 1}"
     floor = floor or _Floor(scenario)
     hit_filter = hit_filter or _HitFilter(scenario)
     margins = _Margins(checker)
@@ -903,10 +908,23 @@ def plan_segment(scenario: Scenario, k: int, start: Configuration, checker: Vali
     if _time.perf_counter() > deadline:
         return done(False, f"{label}: time limit reached after the base search; try more time (--time)")
     candidates = [] if fail1 else [(layouts, "greedy" if wp.bases is None else "pinned")]
+    if wp.bases is None and opts.via_spacing > 0:
+        candidates.append((None, "via"))
     if wp.bases is None and opts.sampled_layouts > 0:
         candidates.append((None, "sampled"))  # computed only when needed
-    tried = []
+    tried = []  # why the greedy layouts' platform path and each sampled layout failed
+    via_failed = ""
     for layouts_c, source in candidates:
+        if source == "via":
+            res = _via_segments(scenario, k, start, checker, opts, floor, deadline, hit_filter, after, label, stats)
+            if res.ok:
+                stats["layout_source"] = "via points"
+                return done(True, "", poses=res.poses, bases=res.bases, margins=res.margins)
+            if res.reason:
+                via_failed = res.reason
+            if _time.perf_counter() > deadline:
+                break
+            continue
         if layouts_c is None:
             for n_s, goal_b in enumerate(_sampled_layouts(scenario, k, start, checker, after, opts)):
                 routed = routed_layouts(floor, start_bases, goal_b, opts.step)
@@ -929,14 +947,127 @@ def plan_segment(scenario: Scenario, k: int, start: Configuration, checker: Vali
         tried.append(res.reason)
     hint = ("; try an OMPL planner (--planner RRTConnect), a lower margin_min, pinning the way-point's layout "
             "(bases) or more time")
-    if fail1 and not tried:
-        return done(False, fail1 + hint + ("" if opts.sampled_layouts else ", or sampled layouts (--set sampled_layouts=6)"))
-    first = fail1 or f"{label}: {tried[0]}"
-    more = f" (then {len(tried) - (0 if fail1 else 1)} sampled layouts failed too: {tried[-1][:200]})" \
-        if len(tried) > (0 if fail1 else 1) else ""
+    off = [f"--set {name}={value}" for name, value, on in (("via_spacing", 0.5, opts.via_spacing),
+                                                           ("sampled_layouts", 6, opts.sampled_layouts)) if not on]
+    if off:
+        hint += f", or the departures from the thesis ({', '.join(off)})"
+    first = fail1 or f"{label}: {tried.pop(0)}"
+    more = f"; via points: {via_failed[:300]}" if via_failed else ""
+    if tried:
+        more += f"; then {len(tried)} sampled layouts failed too (last: {tried[-1][:200]})"
     if "time limit" in first + more:
         return done(False, first + more)
     return done(False, first + more + hint)
+
+
+def via_poses(start_pose: np.ndarray, target: np.ndarray, spacing: float, grid: list[int],
+              route: np.ndarray | None = None) -> np.ndarray:
+    """Platform poses (n, n_pose) strictly between ``start_pose`` and ``target``, evenly
+    spaced along ``route`` (k, 2), a floor polyline [m] from the start's floor coordinates
+    ``grid`` to the target's (None: the straight line), at most ``spacing`` [m] apart; the
+    other coordinates (z, angles) change linearly along it. Without floor coordinates the
+    poses lie on the straight line, ``spacing`` apart in all coordinates. (0, n_pose) when
+    the segment is that short."""
+    start_pose, target = np.asarray(start_pose, dtype=float), np.asarray(target, dtype=float)
+    idx = grid if grid else list(range(len(target)))
+    if route is None or not grid:
+        route = np.stack([start_pose[idx], target[idx]])
+    seg = np.linalg.norm(np.diff(route, axis=0), axis=1)
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    n = max(int(math.ceil(cum[-1] / spacing - 1e-9)), 1)
+    f = np.arange(1, n) / n
+    out = start_pose[None] + f[:, None] * (target - start_pose)[None]
+    for c, a in enumerate(idx):
+        out[:, a] = np.interp(f * cum[-1], cum, route[:, c])
+    return out
+
+
+def platform_route(scenario: Scenario, start_pose: np.ndarray, target: np.ndarray, grid: list[int]) -> np.ndarray | None:
+    """The platform's floor route (k, 2) [m] from ``start_pose`` to ``target`` round the
+    obstacles it would hit (those rising above the higher end's height less the platform's
+    radius: the lower ones, under a way-point above a table, are left to the checker; :func:`planner.collision.floor_plan.floor_route` in the free floor of a disc of
+    the platform's bounding radius), or None (no x-y-z pose, or no such route: the
+    straight line is used)."""
+    from planner.collision.floor_plan import floor_route
+
+    coords = scenario.robot.platform.model.pose_coords
+    if len(grid) != 2 or "z" not in coords:
+        return None
+    pl = scenario.robot.platform
+    r = float(pl.radius) if pl.size is None else 0.5 * float(np.linalg.norm(pl.size))
+    z = coords.index("z")
+    high = max(float(start_pose[z]), float(target[z])) - r
+    free = free_space(scenario, r, margin=FLOOR_EPS, above=high)
+    return floor_route(free, np.asarray(start_pose, dtype=float)[grid], np.asarray(target, dtype=float)[grid])
+
+
+def _via_segments(scenario: Scenario, k: int, start: Configuration, checker: ValidityChecker,
+                  opts: IterativeOptions, floor: _Floor, deadline: float, hit_filter: _HitFilter,
+                  after: ValidityChecker | None, label: str, stats: dict) -> SegmentResult:
+    """Departure from the thesis (module docstring, *via points*): segment k as a chain of
+    thesis segments (Algorithms 1 and 2, with the other departures) to platform poses
+    :func:`via_poses` ``opts.via_spacing`` apart along :func:`platform_route`, then to the
+    way-point itself (which alone must hold ``after``); :func:`_via_chain` plans them.
+    Returns the joined poses (R, n), bases (R, p, 3) and margins (R,), or the failing
+    piece's reason ('' when the segment is too short to split)."""
+    coords = scenario.robot.platform.model.pose_coords
+    grid = [coords.index(c) for c in ("x", "y") if c in coords]
+    target = np.asarray(scenario.waypoints[k].platform, dtype=float)
+    sp = np.asarray(start.platform, dtype=float)
+    vias = via_poses(sp, target, float(opts.via_spacing), grid, platform_route(scenario, sp, target, grid))
+    if len(vias) == 0:
+        return SegmentResult(False, "")
+    piece_stats: list[dict] = []
+    stats["via_points"] = piece_stats
+
+    def piece(cur: Configuration, goal, last: bool, name: str, sampled: bool) -> SegmentResult:
+        sub = replace(scenario, waypoints=scenario.waypoints[:k] + (goal,) + scenario.waypoints[k + 1:])
+        o = replace(opts, via_spacing=0.0, sampled_layouts=opts.sampled_layouts if sampled else 0)
+        res = plan_segment(sub, k, cur, checker, o, floor, deadline, hit_filter, after if last else None, label=name)
+        piece_stats.append(res.stats)
+        return res
+
+    res = _via_chain(piece, start, vias, scenario.waypoints[k], grid, float(opts.via_spacing), VIA_HALVINGS,
+                     label, deadline)
+    if not res.ok:
+        why = res.reason.split("; try ")[0]  # the segment's own hint follows
+        return SegmentResult(False, f"{len(vias)} via points {opts.via_spacing:g} m apart: {why}")
+    return res
+
+
+#: how often a via piece that fails is split in half before its sampled layouts are tried
+VIA_HALVINGS = 2
+
+
+def _via_chain(piece, start: Configuration, vias: np.ndarray, goal, grid: list[int], spacing: float,
+               halvings: int, label: str, deadline: float) -> SegmentResult:
+    """Plan from ``start`` through the platform poses ``vias`` (n, n_pose) to the way-point
+    ``goal``, one thesis segment per piece (``piece(cur, waypoint, last, name, sampled)``
+    -> SegmentResult). A piece whose greedy search fails is split at its midpoint
+    (``halvings`` times, recursively), and only then tried with sampled layouts."""
+    from planner.scenario.model import Waypoint
+
+    goals = [Waypoint(platform=v) for v in vias] + [goal]
+    cur, parts = start, []
+    for i, g in enumerate(goals):
+        last = i == len(goals) - 1
+        name = label if last else (f"{label}, midway" if len(vias) == 1 else f"{label}, via point {i + 1} of {len(vias)}")
+        res = piece(cur, g, last, name, False)
+        if not res.ok and halvings > 0 and "time limit" not in res.reason:
+            mid = via_poses(np.asarray(cur.platform, dtype=float), np.asarray(g.platform, dtype=float),
+                            0.5 * spacing, grid)
+            if len(mid):
+                res = _via_chain(piece, cur, mid, g if last else Waypoint(platform=g.platform), grid,
+                                 0.5 * spacing, halvings - 1, name, deadline)
+        if not res.ok and "time limit" not in res.reason:
+            res = piece(cur, g, last, name, True)
+        if not res.ok:
+            return res
+        parts.append(res)
+        cur = Configuration(res.poses[-1], res.bases[-1])
+    return SegmentResult(True, "", poses=np.concatenate([parts[0].poses] + [r.poses[1:] for r in parts[1:]]),
+                         bases=np.concatenate([parts[0].bases] + [r.bases[1:] for r in parts[1:]]),
+                         margins=np.concatenate([parts[0].margins] + [r.margins[1:] for r in parts[1:]]))
 
 
 def _final_layout_problem(checker, after, target, layouts, search, label) -> str:
@@ -999,7 +1130,9 @@ def _sampled_layouts(scenario: Scenario, k: int, start: Configuration, checker: 
                      after: ValidityChecker | None, opts: "IterativeOptions"):
     """Departure from the thesis: valid layouts (p, 3) for way-point k (both payloads) from
     the OMPL planners' goal search (:func:`planner.planning.goals.goal_vectors`, seeded by
-    k), nearest the start layout first (the largest base travel), at most
+    k), nearest the start layout translated with the platform first (the largest distance
+    of a base from its translated position; the rigid translation itself, when valid,
+    keeps every cable's direction and the bases' distances), at most
     ``opts.sampled_layouts``."""
     from planner.planning.goals import NoValidLayout, goal_vectors
     from planner.planning.state_space import StateSpaceMap
@@ -1010,9 +1143,14 @@ def _sampled_layouts(scenario: Scenario, k: int, start: Configuration, checker: 
         pool = goal_vectors(problem, smap, checker, np.random.default_rng(k), after=after)
     except NoValidLayout:
         return
-    sb = np.asarray(start.bases, dtype=float)
+    coords = scenario.robot.platform.model.pose_coords
+    shift = np.zeros(2)
+    for a, c in enumerate(("x", "y")):
+        if c in coords:
+            shift[a] = problem.goal.platform[coords.index(c)] - start.platform[coords.index(c)]
+    moved = np.asarray(start.bases, dtype=float)[:, :2] + shift[None]  # the start layout carried along
     layouts = [np.array(smap.vector_to_config(v).bases, dtype=float) for v in pool]
-    layouts.sort(key=lambda b: float(np.max(np.linalg.norm(b[:, :2] - sb[:, :2], axis=1))))
+    layouts.sort(key=lambda b: float(np.max(np.linalg.norm(b[:, :2] - moved, axis=1))))
     yield from layouts[: int(opts.sampled_layouts)]
 
 

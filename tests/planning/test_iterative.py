@@ -187,7 +187,7 @@ def test_unreachable_waypoint_is_no_valid_layout(experiment):
 
 
 def test_iteration_cap_and_time_limit_are_reported(experiment):
-    p = plan_iterative(experiment, binding=False, max_iterations=3, sampled_layouts=0)  # the thesis' algorithm
+    p = plan_iterative(experiment, binding=False, max_iterations=3, sampled_layouts=0, via_spacing=0)  # the thesis
     assert not p.ok and "way-point 1: no valid layout" in p.reason and "iteration cap (3) reached" in p.reason
     assert "try " in p.reason
     p = plan_iterative(experiment, binding=False, time_limit=1e-4)
@@ -196,15 +196,17 @@ def test_iteration_cap_and_time_limit_are_reported(experiment):
 
 def test_sampled_layouts_rescue_a_stalled_greedy_search(experiment):
     """Departure: when the greedy base search stops at a layout that cannot serve the
-    way-point, a layout from the goal search, reached round the obstacles, is used."""
-    p = plan_iterative(experiment, binding=False, max_iterations=3)
+    way-point, a layout from the goal search, reached round the obstacles, is used (here
+    without the via points, which are tried before the sampled layouts)."""
+    p = plan_iterative(experiment, binding=False, max_iterations=3, via_spacing=0)
     assert p.ok, p.reason
     sources = [s["layout_source"] for s in p.extra["segments"]]
     assert sources[0].startswith("sampled layout")
 
 
 def test_platform_blocked_is_reported(experiment):
-    p = plan_iterative(experiment, binding=False, platform_step=1e-4, lattice=False, sampled_layouts=0)
+    p = plan_iterative(experiment, binding=False, platform_step=1e-4, lattice=False, sampled_layouts=0,
+                       via_spacing=0)
     assert not p.ok and "way-point 1: blocked" in p.reason and "cannot reach the way-point" in p.reason
 
 
