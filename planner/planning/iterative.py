@@ -83,8 +83,26 @@ Choices where the thesis is silent or ambiguous (most are options of
   (:func:`planner.planning.goals.goal_vectors`), nearest the start layout first, routes each
   base there round the obstacles (:func:`routed_layouts`), and runs smoothing and phase 2
   over those base paths, until one succeeds.
-  ``extra`` records which gave each segment (``layout_source``: greedy, pinned or sampled
-  layout k).
+  ``extra`` records which gave each segment (``layout_source``: greedy, pinned, sampled
+  layout k or via points). When via points follow, the sampled layouts stop trying new
+  layouts once they have used ``SAMPLED_SHARE`` (a quarter) of the time left.
+
+* **Via points** (``via_spacing``, default 0.5 m; 0 keeps the thesis' algorithm): when the
+  greedy layouts and the sampled layouts fail (the greedy search stalls because the
+  way-point lies beyond the reach of the start layout: every grid step of every base
+  lowers a deeply negative mu), the segment is planned as a chain of thesis segments
+  (Algorithm 1, smoothing and Algorithm 2 each) to platform poses at most ``via_spacing``
+  apart (:func:`via_poses`), spread along the platform's floor route round the obstacles
+  that rise above its height (:func:`platform_route`, :func:`planner.collision.floor_plan.
+  floor_route`; the straight line where there is none), then to the way-point, which alone
+  must hold the load carried out of it. Each short piece starts where the last ended, so
+  the greedy search follows the moving optimum instead of jumping to a far one. A piece
+  whose greedy search fails is split at its midpoint (``VIA_HALVINGS`` = 2 times,
+  recursively) and only then tried with sampled layouts. ``extra`` records every piece's
+  statistics (``via_points``).
+
+With ``sampled_layouts=0`` and ``via_spacing=0`` the planner is the thesis' Algorithms 1
+and 2 with the choices above (a failure then names the departures to try).
 
 A segment fails (a Path with status ``failed``, the states planned so far, and a reason
 naming the way-point) when its start is invalid; when the greedy search ends at a layout
@@ -908,10 +926,10 @@ def plan_segment(scenario: Scenario, k: int, start: Configuration, checker: Vali
     if _time.perf_counter() > deadline:
         return done(False, f"{label}: time limit reached after the base search; try more time (--time)")
     candidates = [] if fail1 else [(layouts, "greedy" if wp.bases is None else "pinned")]
-    if wp.bases is None and opts.via_spacing > 0:
-        candidates.append((None, "via"))
     if wp.bases is None and opts.sampled_layouts > 0:
         candidates.append((None, "sampled"))  # computed only when needed
+    if wp.bases is None and opts.via_spacing > 0:
+        candidates.append((None, "via"))
     tried = []  # why the greedy layouts' platform path and each sampled layout failed
     via_failed = ""
     for layouts_c, source in candidates:
@@ -926,7 +944,13 @@ def plan_segment(scenario: Scenario, k: int, start: Configuration, checker: Vali
                 break
             continue
         if layouts_c is None:
+            now = _time.perf_counter()
+            # with via points to come, the sampled layouts get a share of the time left
+            share = now + SAMPLED_SHARE * (deadline - now) if opts.via_spacing > 0 else deadline
             for n_s, goal_b in enumerate(_sampled_layouts(scenario, k, start, checker, after, opts)):
+                if n_s and _time.perf_counter() > share:
+                    tried.append(f"sampled layouts stopped after {n_s}: their share of the time is used")
+                    break
                 routed = routed_layouts(floor, start_bases, goal_b, opts.step)
                 if routed is None:
                     tried.append(f"sampled layout {n_s + 1}: a base cannot drive there round the obstacles")
@@ -1035,6 +1059,9 @@ def _via_segments(scenario: Scenario, k: int, start: Configuration, checker: Val
     return res
 
 
+#: share of the time left that the sampled layouts of a segment may use before the via
+#: points (the rest is theirs)
+SAMPLED_SHARE = 0.25
 #: how often a via piece that fails is split in half before its sampled layouts are tried
 VIA_HALVINGS = 2
 
@@ -1130,9 +1157,7 @@ def _sampled_layouts(scenario: Scenario, k: int, start: Configuration, checker: 
                      after: ValidityChecker | None, opts: "IterativeOptions"):
     """Departure from the thesis: valid layouts (p, 3) for way-point k (both payloads) from
     the OMPL planners' goal search (:func:`planner.planning.goals.goal_vectors`, seeded by
-    k), nearest the start layout translated with the platform first (the largest distance
-    of a base from its translated position; the rigid translation itself, when valid,
-    keeps every cable's direction and the bases' distances), at most
+    k), nearest the start layout first (the largest base travel), at most
     ``opts.sampled_layouts``."""
     from planner.planning.goals import NoValidLayout, goal_vectors
     from planner.planning.state_space import StateSpaceMap
@@ -1143,14 +1168,9 @@ def _sampled_layouts(scenario: Scenario, k: int, start: Configuration, checker: 
         pool = goal_vectors(problem, smap, checker, np.random.default_rng(k), after=after)
     except NoValidLayout:
         return
-    coords = scenario.robot.platform.model.pose_coords
-    shift = np.zeros(2)
-    for a, c in enumerate(("x", "y")):
-        if c in coords:
-            shift[a] = problem.goal.platform[coords.index(c)] - start.platform[coords.index(c)]
-    moved = np.asarray(start.bases, dtype=float)[:, :2] + shift[None]  # the start layout carried along
+    sb = np.asarray(start.bases, dtype=float)
     layouts = [np.array(smap.vector_to_config(v).bases, dtype=float) for v in pool]
-    layouts.sort(key=lambda b: float(np.max(np.linalg.norm(b[:, :2] - moved, axis=1))))
+    layouts.sort(key=lambda b: float(np.max(np.linalg.norm(b[:, :2] - sb[:, :2], axis=1))))
     yield from layouts[: int(opts.sampled_layouts)]
 
 

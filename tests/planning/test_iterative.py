@@ -204,6 +204,47 @@ def test_sampled_layouts_rescue_a_stalled_greedy_search(experiment):
     assert sources[0].startswith("sampled layout")
 
 
+@pytest.fixture(scope="module")
+def stalling_room():
+    """Generated room 19 (seed 19, as in results/robustness), to its first way-point (a
+    pick): the thesis' greedy base search stalls there (mu stops rising at a layout
+    invalid with the platform at the way-point)."""
+    from planner.rooms import RoomRequest, generate_rooms
+
+    room = generate_rooms(RoomRequest("mopick", count=1, seed=19))[0]
+    return dataclasses.replace(room.scenario, waypoints=room.scenario.waypoints[:1])
+
+
+def test_via_points_rescue_a_stalled_greedy_search(stalling_room):
+    """Departure (via points): where the thesis' algorithm (sampled_layouts=0,
+    via_spacing=0) fails, thesis segments to via points on the way reach the way-point
+    with a path that the checks and the toppra timing + verification accept."""
+    from planner.timing.pipeline import time_and_verify
+
+    sc = stalling_room
+    thesis = plan_iterative(sc, binding=False, sampled_layouts=0, via_spacing=0)
+    assert not thesis.ok and "way-point 1: no valid layout" in thesis.reason, thesis.reason
+    assert "--set via_spacing=0.5" in thesis.reason  # the failure names the departure to try
+    p = plan_iterative(sc, binding=False, sampled_layouts=0)
+    assert p.ok, p.reason
+    seg = p.extra["segments"][0]
+    assert seg["layout_source"] == "via points" and len(seg["via_points"]) >= 2
+    assert_valid_path(sc, p)
+    timed = time_and_verify(sc, p, "toppra")
+    assert timed.verification.ok, timed.verification.lines(3)
+
+
+def test_via_poses_follow_the_route():
+    start, goal = np.array([0.0, 0.0, 0.4]), np.array([2.0, 2.0, 0.6])
+    route = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0]])  # 4 m round a corner
+    v = it.via_poses(start, goal, 0.5, [0, 1], route)
+    assert v.shape == (7, 3)  # 8 pieces of 0.5 m
+    assert np.allclose(v[3], [2.0, 0.0, 0.5]) and np.allclose(v[0], [0.5, 0.0, 0.425])
+    straight = it.via_poses(start, goal, 0.5, [0, 1])
+    assert len(straight) == 5 and np.allclose(straight[:, 0], straight[:, 1])  # 2.83 m: 6 pieces
+    assert it.via_poses(start, start + 0.1, 0.5, [0, 1]).shape == (0, 3)
+
+
 def test_platform_blocked_is_reported(experiment):
     p = plan_iterative(experiment, binding=False, platform_step=1e-4, lattice=False, sampled_layouts=0,
                        via_spacing=0)
