@@ -976,9 +976,9 @@ def plan_segment(scenario: Scenario, k: int, start: Configuration, checker: Vali
     if off:
         hint += f", or the departures from the thesis ({', '.join(off)})"
     first = fail1 or f"{label}: {tried.pop(0)}"
-    more = f"; via points: {via_failed[:300]}" if via_failed else ""
-    if tried:
-        more += f"; then {len(tried)} sampled layouts failed too (last: {tried[-1][:200]})"
+    more = f"; then {len(tried)} sampled layouts failed too (last: {tried[-1][:200]})" if tried else ""
+    if via_failed:
+        more += f"; then via points: {via_failed[:300]}"
     if "time limit" in first + more:
         return done(False, first + more)
     return done(False, first + more + hint)
