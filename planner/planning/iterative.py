@@ -1255,9 +1255,14 @@ def plan_iterative(scenario: Scenario, seed: int | None = None, time_limit: floa
     opts = IterativeOptions.of(options)
     if time_limit is not None and not (math.isfinite(time_limit) and time_limit > 0):
         raise InputError("--time", "", f"must be > 0 s, got {time_limit}")
-    # the clock starts after the margin kernels (single and batched) are compiled or loaded:
-    # a one-time cost of the process, not planning
+    # the clock starts after the kernels are compiled or loaded (the margin, single and
+    # batched, and the checker's state and edge checks): a one-time cost of the process,
+    # not planning
     evaluator(scenario.robot).warm_up()
+    warm = ValidityChecker(scenario, scenario.payloads()[0])
+    warm(scenario.start)
+    warm.motion(scenario.start, scenario.start)
+    warm.world.check(scenario.start)
     t0 = _time.perf_counter()
     deadline = t0 + time_limit if time_limit is not None else math.inf
     robot = scenario.robot
