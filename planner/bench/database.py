@@ -41,8 +41,33 @@ def build_database(logs: list[Path], db: Path) -> Path:
         if tmp.exists():
             tmp.unlink()
         raise RuntimeError(f"ompl_benchmark_statistics failed ({res.returncode}): {' | '.join(tail)}")
+    try:
+        clash = column_collisions(tmp)
+    except sqlite3.Error as exc:
+        clash = [f"unreadable database ({exc})"]
+    if clash:
+        tmp.unlink()
+        raise RuntimeError(f"{db}: experiment and run columns collide ({', '.join(clash)}): Planner Arena would show "
+                           "no runs; rename the experiment property")
     os.replace(tmp, db)
     return db
+
+
+def column_collisions(db: Path) -> list[str]:
+    """Experiment-property columns of ``db`` whose name, with spaces and underscores alike
+    (as Planner Arena compares them), is also a column of ``runs`` or ``progress``."""
+    from planner.bench.ompl_log import EXPERIMENT_COLUMNS
+
+    con = sqlite3.connect(str(db))
+    try:
+        def cols(table):
+            return [r[1] for r in con.execute(f"PRAGMA table_info({table})")]
+
+        norm = lambda c: c.replace(" ", "_").lower()  # noqa: E731
+        taken = {norm(c) for c in cols("runs") + cols("progress")}
+        return [c for c in cols("experiments") if c not in EXPERIMENT_COLUMNS and norm(c) in taken]
+    finally:
+        con.close()
 
 
 def table_counts(db: Path) -> dict[str, int]:

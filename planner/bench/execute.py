@@ -60,6 +60,16 @@ def set_threads(threads: int | None) -> None:
     _THREADS[0] = threads
 
 
+def resident_mb() -> float | None:
+    """This process's resident memory [MB] (Linux ``/proc/self/statm``), else None."""
+    try:
+        with open("/proc/self/statm") as f:
+            pages = int(f.read().split()[1])
+        return pages * os.sysconf("SC_PAGE_SIZE") / 2 ** 20
+    except (OSError, ValueError, IndexError):
+        return None
+
+
 def _base_record(spec: RunSpec) -> dict:
     return {"id": spec.run_id, "scenario": spec.key, "scenario_ref": spec.scenario,
             "scenario_sha256": spec.scenario_sha256, "planner": spec.planner, "seed": int(spec.seed),
@@ -74,7 +84,9 @@ def _base_record(spec: RunSpec) -> dict:
             "validity_checks": None, "state_checks": None, "timing_method": spec.timing, "trajectory_duration": None,
             "trajectory_verified": None, "trajectory_violations": None, "trajectory_failure": "",
             "trajectory_problem": "", "timing_note": "" if spec.timing else "not requested", "timing_time": None,
-            "failure": "planner error", "reason": "", "path_file": None}
+            "failure": "planner error", "reason": "", "path_file": None,
+            "graph_states": None, "graph_motions": None, "approximate_solution": None, "simplification_time": None,
+            "raw_platform_length": None, "best_cost": None, "progress": None, "memory": None}
 
 
 def execute_run(spec: RunSpec, threads: int | None = None) -> dict:
@@ -108,11 +120,15 @@ def _run(spec: RunSpec, rec: dict) -> None:
     warm_up(spec.scenario)
     rec["scenario_name"] = sc.name
     rec["segments"] = len(sc.waypoints)
+    rss0 = resident_mb()
     try:
         path = plan_scenario(sc, spec.planner, spec.time, spec.seed, spec.objective)
     except InputError as exc:
         rec.update(status="unsupported", failure="unsupported", reason=str(exc))
         return
+    rss1 = resident_mb()
+    rec["memory"] = None if rss0 is None or rss1 is None else max(rss1 - rss0, 0.0)
+    rec.update(metrics.ompl_measurements(path))
     rec["planning_time"] = float(path.planning_time)
     rec["n_states"] = len(path.states)
     rec["status"] = path.status

@@ -175,3 +175,33 @@ def validity_checks(path: Path) -> tuple[int | None, int | None]:
     n_full = int(sum(full)) if full else (int(ex["validity_checks"]) if "validity_checks" in ex else None)
     n_state = int(sum(state)) if state else None
     return n_full, n_state
+
+
+def ompl_measurements(path: Path) -> dict:
+    """OMPL's standard run measurements of a path, from its segments' ``extra`` (see
+    :mod:`planner.planning.ompl_planner`): ``graph_states``, ``graph_motions`` (summed over
+    the segments), ``approximate_solution`` (a segment found only an approximate solution),
+    ``simplification_time`` [s] (summed), ``raw_platform_length`` [m] (the platform's
+    length before simplification), ``best_cost`` (the path's cost under its objective,
+    summed) and ``progress`` ([[t, best cost, segment], ...]: t [s] on the run's planning
+    clock, i.e. offset by the earlier segments' planning times; anytime planners only).
+    A measurement no segment reports is None; scenario-level planners report none."""
+    segs = [s for s in (path.extra or {}).get("segments", []) if isinstance(s, dict)]
+
+    def total(key, cast=float):
+        vals = [s[key] for s in segs if s.get(key) is not None]
+        return cast(sum(vals)) if vals and len(vals) == len(segs) else None
+
+    out = {"graph_states": total("graph_states", int), "graph_motions": total("graph_motions", int),
+           "approximate_solution": (any(bool(s["approximate"]) for s in segs if "approximate" in s)
+                                    if any("approximate" in s for s in segs) else None),
+           "simplification_time": total("simplify_time"),
+           "raw_platform_length": total("raw_platform_length") if path.ok else None,
+           "best_cost": total(f"cost_{path.objective}") if path.ok else None, "progress": None}
+    if any("progress" in s for s in segs):
+        prog, offset = [], 0.0
+        for s in segs:
+            prog += [[offset + float(t), float(c), int(s["segment"])] for t, c in s.get("progress", [])]
+            offset += float(s.get("time") or 0.0)
+        out["progress"] = prog
+    return out

@@ -34,21 +34,65 @@ def _solution_segments(r: dict):
     return r["n_states"] - 1 if _planner_solved(r) and r.get("n_states") else None
 
 
+def _solution_length(r: dict):
+    """Platform length [m] of the path as the planner found it (before simplification)."""
+    raw = r.get("raw_platform_length")
+    return raw if raw is not None else r.get("platform_length")
+
+
+def _simplified_length(r: dict):
+    return r.get("platform_length") if r.get("raw_platform_length") is not None else None
+
+
+#: progress properties of the anytime planners' runs: t [s] on the run's planning clock,
+#: the best exact solution's cost of the segment being planned, that segment (0-based)
+PROGRESS_PROPERTIES = ("time REAL", "best cost REAL", "segment INTEGER")
+
+#: columns OMPL's ``experiments`` table always has (experiment properties join them)
+EXPERIMENT_COLUMNS = ("id", "name", "totaltime", "timelimit", "memorylimit", "runcount", "version", "hostname",
+                      "cpuinfo", "date", "seed", "setup")
+
+
+def column_name(prop: str) -> str:
+    """The database column of an OMPL property name ("margin min REAL" -> margin_min) in
+    the form both Planner Arena readers compare (spaces and underscores alike)."""
+    words = prop.split()
+    if len(words) > 1 and words[-1].isupper():
+        words = words[:-1]
+    return "_".join("_".join(words).split("_")).lower()
+
+
+def property_collisions(experiment_properties, run_properties=None) -> list[str]:
+    """Names of experiment properties whose column equals a run or progress property's,
+    or one of OMPL's experiment columns (Planner Arena joins them by name: a collision
+    hides every run)."""
+    runs = {column_name(n) for n, _ in (RUN_PROPERTIES if run_properties is None else run_properties)}
+    taken = runs | {column_name(n) for n in PROGRESS_PROPERTIES} | set(EXPERIMENT_COLUMNS)
+    return [k for k in experiment_properties if column_name(k) in taken]
+
+
 #: (OMPL property "name TYPE", value of a record); the database column is the name with
 #: spaces turned into underscores
 RUN_PROPERTIES: tuple[tuple[str, Callable[[dict], object]], ...] = (
+    ("approximate solution BOOLEAN", lambda r: r.get("approximate_solution")),  # OMPL planners
     ("bases length REAL", lambda r: r.get("bases_length")),                  # [m], all bases' x-y paths
+    ("best cost REAL", lambda r: r.get("best_cost")),                       # under the objective (OMPL planners)
     ("correct solution BOOLEAN", lambda r: r.get("verified")),             # independent re-check passed
     ("failure_reason ENUM", lambda r: FAILURES.index(r.get("failure", "other"))),
+    ("graph motions INTEGER", lambda r: r.get("graph_motions")),            # edges of the planner data
+    ("graph states INTEGER", lambda r: r.get("graph_states")),              # vertices of the planner data
     ("margin mean REAL", lambda r: r.get("margin_mean")),                   # mu, mean along the path
     ("margin min REAL", lambda r: r.get("margin_min")),                     # mu, least along the path
     ("margin min states REAL", lambda r: r.get("margin_min_states")),       # mu, least at the path's states
+    ("memory REAL", lambda r: r.get("memory")),                             # [MB], resident memory growth
     ("planner solved BOOLEAN", _planner_solved),                            # the planner returned an exact path
     ("platform length REAL", lambda r: r.get("platform_length")),           # [m]
     ("platform rotation REAL", lambda r: r.get("platform_rotation")),       # [rad]
     ("seed INTEGER", lambda r: r.get("seed")),
     ("segments solved INTEGER", lambda r: r.get("segments_solved")),
-    ("solution length REAL", lambda r: r.get("platform_length")),           # = platform length [m]
+    ("simplification time REAL", lambda r: r.get("simplification_time")),  # [s], OMPL planners
+    ("simplified solution length REAL", _simplified_length),                # [m], platform, after simplification
+    ("solution length REAL", _solution_length),                             # [m], platform, before simplification
     ("solution segments INTEGER", _solution_segments),
     ("solved BOOLEAN", counts_as_solved),                                   # what users get (see above)
     ("state checks INTEGER", lambda r: r.get("state_checks")),
@@ -128,6 +172,10 @@ def _block(text: str) -> str:
 def log_text(exp: Experiment) -> str:
     """The log of one experiment, in OMPL's format."""
     props = sorted(RUN_PROPERTIES, key=lambda p: p[0])
+    clash = property_collisions(exp.properties)
+    if clash:
+        raise ValueError(f"experiment propert{'ies' if len(clash) > 1 else 'y'} {', '.join(clash)} would share a "
+                         "database column with a run property or an OMPL column; rename it")
     start = exp.start or _dt.datetime.now()
     total = sum(float(r.get("wall_time") or 0.0) for rs in exp.planners.values() for r in rs)
     out = []
@@ -165,6 +213,8 @@ def log_text(exp: Experiment) -> str:
         out.append(f"{len(records)} runs\n")
         for r in records:
             out.append("".join(fmt_value(_as_log(fn(r))) + "; " for _, fn in props) + "\n")
+        if any(r.get("progress") is not None for r in records):
+            out.append(progress_text(records))
         out.append(".\n")
     return "".join(out)
 
@@ -180,3 +230,15 @@ def _as_log(v):
     except ImportError:
         pass
     raise TypeError(f"not a log value: {v!r}")
+
+
+def progress_text(records: list[dict]) -> str:
+    """The progress block of one planner (OMPL's format): the properties, then one line
+    per run (in run order; empty for a run without progress) of "v,v,v,;" samples."""
+    out = [f"{len(PROGRESS_PROPERTIES)} progress properties for each run\n"]
+    out += [n + "\n" for n in PROGRESS_PROPERTIES]
+    out.append(f"{len(records)} runs\n")
+    for r in records:
+        out.append("".join("".join(fmt_value(_as_log(v)) + "," for v in sample) + ";"
+                           for sample in (r.get("progress") or [])) + "\n")
+    return "".join(out)

@@ -21,7 +21,12 @@ along the path), ``margin_min_states`` (at the path's states as the planner repo
 them), ``n_states``, ``segments``, ``segments_solved``, ``validity_checks``,
 ``state_checks``, ``failure`` (a category of :data:`planner.bench.metrics.FAILURES`),
 ``reason`` (the planner's text), ``host``,
-``pid``, ``python``, ``path_file``.
+``pid``, ``python``, ``path_file``; OMPL's standard measurements
+(:func:`planner.bench.metrics.ompl_measurements`; None where the planner does not report
+them): ``graph_states``, ``graph_motions``, ``approximate_solution``,
+``simplification_time`` [s], ``raw_platform_length`` [m], ``best_cost``, ``progress``
+([[t s, best cost, segment], ...], anytime planners), and ``memory`` [MB] (the worker's
+resident memory growth over the planning call).
 """
 
 from __future__ import annotations
@@ -32,7 +37,8 @@ from pathlib import Path
 
 #: fields that depend on the machine's speed or on where the run ran; every other field is
 #: a function of the run's spec for deterministic planners (RRTConnect, RRT, KPIECE1, ...)
-VOLATILE = ("planning_time", "wall_time", "metrics_time", "timing_time", "host", "pid", "python", "path_file")
+VOLATILE = ("planning_time", "wall_time", "metrics_time", "timing_time", "host", "pid", "python", "path_file",
+            "memory", "simplification_time", "progress")
 
 
 def comparable(record: dict) -> dict:

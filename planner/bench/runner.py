@@ -209,6 +209,16 @@ def _common(planner: str, request: BenchRequest, budget: float) -> dict[str, str
     return {"time limit": f"{budget:g}", **timing}
 
 
+def experiment_properties(sc, budget: float) -> dict[str, tuple[str, object]]:
+    """The experiment (problem) properties of one scenario at one budget [s], named apart
+    from every run property (``required_margin`` is the scenario's margin_min; the runs'
+    ``margin_min`` is the least margin measured along a path)."""
+    return {"waypoints": ("INTEGER", len(sc.waypoints)),
+            "required_margin": ("REAL", float(sc.planning.margin_min)),
+            "payload_max": ("REAL", float(max(sc.payloads() + [0.0]))),
+            "time_budget": ("REAL", float(budget))}
+
+
 def write_reports(out, request: BenchRequest, records: list[dict], env: dict | None = None,
                   title: str = "benchmark") -> dict[str, object]:
     """OMPL logs, database, summary and figures of ``records`` (those of ``request``)."""
@@ -237,10 +247,7 @@ def write_reports(out, request: BenchRequest, records: list[dict], env: dict | N
                 setup=_setup_text(sc, portable_ref(ref), sha, request, t, env), cpuinfo=envmod.cpuinfo_text(env),
                 seed=request.seed, time_limit=t, runs=request.runs, version=env["packages"].get("ompl") or "",
                 start=_dt.datetime.now(),
-                properties={"segments": ("INTEGER", len(sc.waypoints)),
-                            "margin_min": ("REAL", float(sc.planning.margin_min)),
-                            "payload_max": ("REAL", float(max(sc.payloads() + [0.0]))),
-                            "time_budget": ("REAL", float(t))})
+                properties=experiment_properties(sc, t))
             logs.append(write_atomic(out / "logs" / f"{key}_t{fmt_time(t)}.log", log_text(exp)))
     files: dict[str, object] = {"logs": logs}
     if logs:

@@ -21,6 +21,15 @@
   (:class:`MarginObjective`: the path integral of mu_ref / mu, low margins cost more),
   ``both`` (their sum through MultiOptimizationObjective). Only the optimizing planners
   use it; every planner's path reports its cost under it.
+* Measurements in the segment's ``extra`` (what a benchmark reports as OMPL's run
+  columns): ``graph_states`` / ``graph_motions`` (vertices and edges of the planner data
+  after solving), ``approximate`` (OMPL found only an approximate solution),
+  ``raw_platform_length`` [m] (the platform's polyline length before simplification),
+  ``simplify_time`` [s], ``cost_<objective>`` and, for the anytime planners of
+  :data:`ANYTIME`, ``progress``: [[t, best cost], ...] with t [s] on the segment's planning
+  clock, the cost of the best exact solution so far under the objective, sampled about
+  :data:`PROGRESS_SAMPLES` times per segment (their solve runs in that many chunks: OMPL's
+  planners continue from their tree when solve is called again).
 """
 
 from __future__ import annotations
@@ -51,6 +60,10 @@ INFORMED = ("InformedRRTstar", "SORRTstar", "AORRTC", "BITstar")
 #: planners that need a default projection (only the flat RealVector space has one here)
 PROJECTION = ("KPIECE1", "BKPIECE1", "LBKPIECE1")
 OBJECTIVES = ("length", "margin", "both")
+#: asymptotically optimal planners whose best cost improves over time (progress recorded)
+ANYTIME = ("RRTstar", "InformedRRTstar", "SORRTstar", "AORRTC", "BITstar")
+#: progress samples per segment of an anytime planner
+PROGRESS_SAMPLES = 20
 #: planner range (longest edge) [state-space distance, ~m]: OMPL's default (a fifth of the
 #: space's extent, ~3.5 here) gives long edges that mostly fail; 1.0 made RRTConnect ~30x
 #: faster on mopick_test
@@ -225,6 +238,43 @@ def path_is_valid(checker: ValidityChecker, configs) -> str:
     return ""
 
 
+def graph_size(si, planner) -> dict[str, int]:
+    """``graph_states`` and ``graph_motions``: vertices and edges of the planner's data
+    (its tree or roadmap) after solving, as OMPL's benchmark reports them."""
+    pd = ob.PlannerData(si)
+    planner.getPlannerData(pd)
+    return {"graph_states": int(pd.numVertices()), "graph_motions": int(pd.numEdges())}
+
+
+def platform_length(configs, pose_coords) -> float:
+    """Polyline length [m] of the platform's linear coordinates over ``configs``."""
+    from planner.planning.path import LINEAR
+
+    lin = [k for k, c in enumerate(pose_coords) if c in LINEAR]
+    P = np.array([np.asarray(c.platform, dtype=float)[lin] for c in configs])
+    return float(np.linalg.norm(np.diff(P, axis=0), axis=1).sum()) if len(P) > 1 else 0.0
+
+
+def _solve_in_chunks(ss, objective, budget: float, t_start: float, progress: list) -> ob.PlannerStatus:
+    """Solve for ``budget`` [s] in :data:`PROGRESS_SAMPLES` chunks, appending [t, best
+    cost] (t on the clock started at ``t_start``) after every chunk with an exact
+    solution."""
+    t_end = _time.perf_counter() + float(budget)
+    chunk = max(float(budget) / PROGRESS_SAMPLES, 0.02)
+    status = None
+    while True:
+        left = t_end - _time.perf_counter()
+        if left <= 1e-4:
+            break
+        status = ss.solve(min(chunk, left))
+        if ss.haveExactSolutionPath():
+            cost = ss.getProblemDefinition().getSolutionPath().cost(objective)
+            progress.append([_time.perf_counter() - t_start, float(cost.value())])
+            if objective.isSatisfied(cost):  # the planner would return at once from now on
+                break
+    return status if status is not None else ss.solve(1e-3)
+
+
 def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float | None = None,
          seed: int | None = None, objective: str = "length", simplify: bool = True,
          hold_symmetric_yaw: bool = True, flat: bool = True, range_: float | None = DEFAULT_RANGE,
@@ -327,8 +377,12 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
     ss.setPlanner(pl)
     checks0 = checker.checks
     remaining = max(t_budget - t_goal, 0.05)
+    progress: list[list[float]] = []
     try:
-        status = ss.solve(threaded_termination(remaining) if planner_name in THREADED else remaining)
+        if planner_name in ANYTIME:
+            status = _solve_in_chunks(ss, obj, remaining, t_start, progress)
+        else:
+            status = ss.solve(threaded_termination(remaining) if planner_name in THREADED else remaining)
     except RuntimeError as exc:
         msg = str(exc)
         if "only supports" in msg or "projection" in msg.lower():
@@ -340,6 +394,10 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
              "solve_time": t_solve, "state_checks": checks[0], "edges_checked": mv.edges,
              "full_checks": checker.checks - checks0, "space": smap.describe()}
     stats["checks_per_second"] = stats["full_checks"] / max(t_solve, 1e-9)
+    stats.update(graph_size(si, pl))
+    stats["approximate"] = bool(ss.haveSolutionPath() and not ss.haveExactSolutionPath())
+    if planner_name in ANYTIME:
+        stats["progress"] = progress
     if not ss.haveExactSolutionPath():
         return failed(f"segment to {problem.waypoint_label}: {planner_name} found no path in {t_budget:g} s "
                       f"({status.asString()}); try more time (--time {2 * t_budget:g}), another planner (RRTConnect, "
@@ -348,6 +406,7 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
     raw = [smap.vector(s) for s in path.getStates()]
     raw_cfgs = [smap.vector_to_config(v) for v in raw]
     stats["raw_states"] = len(raw)
+    stats["raw_platform_length"] = platform_length(raw_cfgs, sc.robot.platform.model.pose_coords)
     vectors = raw
     if simplify and len(raw) > 2:
         t0 = _time.perf_counter()
