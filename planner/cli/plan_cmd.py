@@ -56,7 +56,15 @@ def register(sub) -> None:
     p.add_argument("--rate", type=float, default=None, metavar="HZ", help="export rate with --timing (default 100)")
     p.add_argument("--duration", type=float, default=None, metavar="S", help="total time with --timing cubic")
     p.add_argument("--dynamic", action="store_true", help="with --timing toppra: keep the wrench inside the AWS")
+    add_effort_option(p)
     p.set_defaults(func=run)
+
+
+def add_effort_option(p) -> None:
+    """``--effort none|tensions``: what the exported JointTrajectory's effort holds."""
+    p.add_argument("--effort", default="none", choices=("none", "tensions"),
+                   help="JointTrajectory effort in trajectory.yaml and the bag: none (default: what a stock ROS 2 "
+                   "joint_trajectory_controller accepts) or tensions (cable tensions [N], 0 for base joints)")
 
 
 def run(args) -> int:
@@ -136,7 +144,7 @@ def run(args) -> int:
         from planner.timing import time_and_export
 
         rep = time_and_export(sc, path, args.timing, FsPath(args.export or args.out), rate=rate,
-                              duration=args.duration, dynamic=args.dynamic)
+                              duration=args.duration, dynamic=args.dynamic, effort=args.effort)
         print(rep.message)
         if not rep.ok:
             for line in rep.verification.lines()[:20]:

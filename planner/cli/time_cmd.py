@@ -30,6 +30,9 @@ def register(sub) -> None:
     p.add_argument("--out", required=True, metavar="DIR", help="output directory")
     p.add_argument("--figures", action="store_true", help="also write DIR/trajectory.png")
     p.add_argument("--force", action="store_true", help="write the files even when the verification fails")
+    from planner.cli.plan_cmd import add_effort_option
+
+    add_effort_option(p)
     p.set_defaults(func=run)
 
 
@@ -87,7 +90,7 @@ def run(args) -> int:
     path = load_path(args.path)
     sc = resolve_scenario(path, args.scenario, args.path)
     rep = time_and_export(sc, path, args.method, args.out, rate=args.rate, duration=args.duration,
-                          dynamic=args.dynamic, force=args.force, figures=args.figures)
+                          dynamic=args.dynamic, force=args.force, figures=args.figures, effort=args.effort)
     print(f"{sc.name}: {rep.message}")
     if not rep.ok:
         for line in rep.verification.lines(20):

@@ -209,9 +209,11 @@ def time_and_verify(scenario: Scenario, path: Path, method: str, rate: float = D
 
 def time_and_export(scenario: Scenario, path: Path, method: str, out_dir, rate: float = DEFAULT_RATE,
                     duration: float | None = None, dynamic: bool = False, *, limits: JointLimits | None = None,
-                    force: bool = False, figures: bool = False, verify_options=None) -> ExportReport:
+                    force: bool = False, figures: bool = False, verify_options=None,
+                    effort: str = "none") -> ExportReport:
     """Time, sample and verify ``path`` (:func:`time_and_verify`), then write
-    ``trajectory.csv``, ``trajectory.json`` and ``trajectory.yaml`` into ``out_dir`` when
+    ``trajectory.csv``, ``trajectory.json``, ``trajectory.yaml`` and the bag
+    ``trajectory_bag/`` (JointTrajectory effort: ``effort``, "none" or "tensions") into ``out_dir`` when
     the verification passed (or with ``force``; see the module docstring). With ``figures``
     also ``trajectory.png`` (joint positions, velocities against limits, tensions and
     normalised ZMP)."""
@@ -230,11 +232,17 @@ def time_and_export(scenario: Scenario, path: Path, method: str, out_dir, rate: 
         if ver.ok or force:
             meta["verification"] = {"passed": ver.ok, "violations": len(ver.violations),
                                     "first": ver.lines(10), "checked_points": ver.checked, "worst": ver.worst}
-            files = write_all(scenario.robot, samples, meta, tmp)
+            files = write_all(scenario.robot, samples, meta, tmp, effort=effort)
             out.mkdir(parents=True, exist_ok=True)
             for kind, f in files.items():
                 dst = out / FsPath(f).name
-                os.replace(f, dst)
+                if dst.is_dir():  # the bag of an earlier export: moved aside, then removed
+                    old = out / f".{dst.name}.old{os.getpid()}"
+                    os.replace(dst, old)
+                    os.replace(f, dst)
+                    shutil.rmtree(old, ignore_errors=True)
+                else:
+                    os.replace(f, dst)
                 written[kind] = str(dst)
             if figures:
                 from planner.export.figures import plot_trajectory
@@ -246,7 +254,7 @@ def time_and_export(scenario: Scenario, path: Path, method: str, out_dir, rate: 
             out.rmdir()  # nothing exported: leave no empty directory behind
     export_time = tv.sample_time + time.perf_counter() - t0
     if ver.ok:
-        msg = f"{rep.summary()}; verified ({ver.checked} points); wrote {out}/trajectory.csv|json|yaml"
+        msg = f"{rep.summary()}; verified ({ver.checked} points); wrote {out}/trajectory.csv|json|yaml|_bag"
     elif force:
         msg = f"{rep.summary()}; VERIFICATION FAILED ({len(ver.violations)} violations), written anyway (--force)"
     else:

@@ -18,7 +18,8 @@ from timing_cases import exported, rrt_path, scenario, tmp_root  # noqa: E402
 from planner.errors import InputError  # noqa: E402
 from planner.export import load_trajectory  # noqa: E402
 from planner.export.table import columns  # noqa: E402
-from planner.export.writers import ros_joint_names, write_all  # noqa: E402
+from planner.export.ros import ros_joint_names  # noqa: E402
+from planner.export.writers import ros_yaml_text, write_all  # noqa: E402
 from planner.timing import time_path  # noqa: E402
 from planner.timing.samples import sample_trajectory  # noqa: E402
 
@@ -83,13 +84,25 @@ def test_ros_yaml_is_a_joint_trajectory(files):
     assert len(msg["points"]) == K
     for k in (0, K // 2, K - 1):
         pt = msg["points"][k]
-        assert {len(pt[f]) for f in ("positions", "velocities", "accelerations", "effort")} == {16}
+        assert {len(pt[f]) for f in ("positions", "velocities", "accelerations")} == {16}
+        assert pt["effort"] == []  # what a stock joint_trajectory_controller accepts
         t = pt["time_from_start"]["sec"] + 1e-9 * pt["time_from_start"]["nanosec"]
         assert t == pytest.approx(doc["data"]["t"][k], abs=1e-9)
         assert pt["positions"][0] == doc["data"]["cable.c1.length"][k]
         assert pt["positions"][4] == doc["data"]["base.M1.x"][k]
-        assert pt["effort"][:4] == [doc["data"][f"cable.c{i}.tension"][k] for i in range(1, 5)]
         assert pt["velocities"][6] == doc["data"]["base.M1.yaw_rate"][k]
+
+
+def test_effort_tensions_keeps_the_tensions():
+    """``--effort tensions``: effort = cable tensions [N], 0 for the base joints."""
+    sc = scenario()
+    traj, _, _ = time_path(sc, rrt_path(), "ruckig")
+    s = sample_trajectory(sc, traj, 10.0)
+    msg = yaml.load(ros_yaml_text(sc.robot, s, effort="tensions"), Loader=LOADER)
+    for k, pt in enumerate(msg["points"]):
+        assert pt["effort"] == s.tension[k].tolist() + [0.0] * 12
+    with pytest.raises(ValueError, match="effort"):
+        ros_yaml_text(sc.robot, s, effort="forces")
 
 
 def test_writes_are_atomic_and_replace(tmp_path):
@@ -99,7 +112,8 @@ def test_writes_are_atomic_and_replace(tmp_path):
     first = write_all(sc.robot, s, {"note": 1}, tmp_path)
     again = write_all(sc.robot, s, {"note": 2}, tmp_path)
     assert first == again
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["trajectory.csv", "trajectory.json", "trajectory.yaml"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["trajectory.csv", "trajectory.json", "trajectory.yaml",
+                                                          "trajectory_bag"]
     assert json.loads(Path(again["json"]).read_text())["metadata"] == {"note": 2}
 
 
@@ -108,7 +122,7 @@ def test_nan_tensions_are_written_as_null_and_nan(tmp_path):
     traj, _, _ = time_path(sc, rrt_path(), "ruckig")
     s = sample_trajectory(sc, traj, 5.0)
     s.tension[3, 1] = np.nan
-    f = write_all(sc.robot, s, {}, tmp_path)
+    f = write_all(sc.robot, s, {}, tmp_path, effort="tensions")
     assert json.loads(Path(f["json"]).read_text())["data"]["cable.c2.tension"][3] is None
     assert ",nan," in Path(f["csv"]).read_text().splitlines()[4]
     assert np.isnan(yaml.safe_load(Path(f["yaml"]).read_text())["points"][3]["effort"][1])
