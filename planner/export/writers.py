@@ -33,8 +33,8 @@ def csv_text(robot: Robot, samples) -> str:
     M = np.column_stack([np.asarray(tab[c], dtype=float) for c in cols[:-1]])
     seg = np.asarray(tab["segment"], dtype=int)
     head = io.StringIO()
-    csv.writer(head, lineterminator="").writerow(cols)  # quotes a name holding , " or a line break
-    lines = [head.getvalue()]
+    csv.writer(head, lineterminator="\n").writerow(cols)  # quotes a name holding , " or a line break
+    lines = [head.getvalue()[:-1]]
     fmt = (lambda row: ",".join(map(repr, row))) if np.all(np.isfinite(M)) else \
         (lambda row: ",".join([repr(x) if math.isfinite(x) else _num(x) for x in row]))
     for row, g in zip(M.tolist(), seg.tolist()):

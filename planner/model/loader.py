@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import tomllib
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -232,6 +233,11 @@ def robot_from_dict(raw: dict, source: str = "<memory>") -> Robot:
         raise InputError(source, fld, msg) from None
 
     base_names = [b.name for b in spec.bases]
+    for j, b in enumerate(spec.bases):
+        _check_name(b.name, f"bases[{j}].name", source)
+    for i, c in enumerate(spec.cables):
+        if c.name is not None:
+            _check_name(c.name, f"cables[{i}].name", source)
     _unique(base_names, "bases", source, "base")
     names: list[str] = []
     cables: list[Cable] = []
@@ -289,6 +295,17 @@ def robot_from_dict(raw: dict, source: str = "<memory>") -> Robot:
     assert all(b.mobility in MOBILITIES for b in bases)
     return Robot(name=spec.name, gravity=float(spec.gravity), platform=platform, bases=bases,
                  cables=tuple(cables), source=source)
+
+
+#: what a base or cable name may hold: it becomes part of ROS joint names and CSV headers
+NAME_PATTERN = re.compile(r"[A-Za-z0-9_]+")
+
+
+def _check_name(name: str, fld: str, source: str) -> None:
+    if not NAME_PATTERN.fullmatch(name):
+        bad = sorted({ch for ch in name if not NAME_PATTERN.fullmatch(ch)})
+        raise InputError(source, fld, f"name {name!r} holds {', '.join(repr(ch) for ch in bad)}: use only letters, "
+                         "digits and '_' (names become ROS joint names and CSV column names)")
 
 
 def _unique(names: list[str], fld: str, source: str, what: str) -> None:
