@@ -133,11 +133,20 @@ class ExportReport:
                 "geometric": self.geometric}
 
 
+def _scenario_file(source: str) -> str:
+    """The scenario file as ``mcdpr verify`` finds it again (a shipped file by its
+    ``environments/...`` name, valid on every machine)."""
+    from planner.shipped import display_path
+
+    return display_path(source) if FsPath(source).is_file() else str(source)
+
+
 def metadata(scenario: Scenario, path: Path, method: str, rate: float, duration, dynamic: bool,
              limits: JointLimits, rep: TimingReport, geo: GeometricPath, traj: Trajectory) -> dict:
     return {
         "robot": {"name": scenario.robot.name, "source": scenario.robot.source},
-        "scenario": {"name": scenario.name, "source": scenario.source},
+        "scenario": {"name": scenario.name, "source": scenario.source, "file": _scenario_file(scenario.source),
+                     "margin_min": float(scenario.planning.margin_min)},
         "planner": {"name": path.planner, "seed": path.seed, "status": path.status, "objective": path.objective,
                     "states": len(path.states)},
         "seed": path.seed,

@@ -167,10 +167,32 @@ def test_cli_verify_ok_and_bad_input(tmp_path):
     assert rc == 2 and "robot 'MoPICK'" in err
 
 
+def test_cli_verify_uses_the_recorded_scenario(tmp_path):
+    """Without --scenario the scenario the file records (with its margin_min); given
+    another one, a one-line note on stderr; a CSV records none."""
+    f = _json("ruckig")
+    rc, out, err = cli(verify_cmd, ["verify", str(f)])
+    assert rc == 0 and "OK" in out and err == ""
+    rc, out, err = cli(verify_cmd, ["verify", str(f), "--scenario", "mopick_test"])
+    assert rc == 0 and err == ""  # the recorded one: no note
+    rc, out, err = cli(verify_cmd, ["verify", str(f), "--scenario", "mopick_experiment"])
+    note = err.splitlines()[0]  # one line, then whatever checking the other scenario finds
+    assert note.startswith("mcdpr verify: note: ") and f"made for scenario {scenario().name!r}" in note, err
+    assert "checking it against 'mopick-experiment-6.4.5'" in note
+    # a recorded margin_min (a path planned with --margin-min) is the one checked
+    doc = json.loads(f.read_text())
+    doc["metadata"]["scenario"]["margin_min"] = 1e6
+    rc, out, err = cli(verify_cmd, ["verify", str(_write(doc, tmp_path / "m.json"))])
+    assert rc == 1 and "margin" in out
+    rc, out, err = cli(verify_cmd, ["verify", str(f.with_suffix(".csv"))])
+    assert rc == 2 and err.count("\n") == 1 and "give --scenario FILE" in err
+
+
 def test_cli_time_writes_or_refuses(tmp_path):
     rc, out, err = cli(time_cmd, ["time", str(path_file()), "--method", "ruckig", "--rate", "50", "--out", str(tmp_path / "r")])
     assert rc == 0, out + err
-    assert sorted(p.name for p in (tmp_path / "r").iterdir()) == ["trajectory.csv", "trajectory.json", "trajectory.yaml"]
+    assert sorted(p.name for p in (tmp_path / "r").iterdir()) == ["trajectory.csv", "trajectory.json", "trajectory.yaml",
+                                                                  "trajectory_bag"]
     assert verify_file(tmp_path / "r" / "trajectory.json", scenario()).ok
     rc, out, err = cli(time_cmd, ["time", str(path_file()), "--method", "cubic", "--duration", "5", "--out", str(tmp_path / "c")])
     assert rc == 1 and "VERIFICATION FAILED" in out and not (tmp_path / "c" / "trajectory.json").exists()
