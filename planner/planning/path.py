@@ -60,6 +60,7 @@ class Path:
 
     def to_dict(self) -> dict:
         return {
+            "format": PATH_FORMAT, "version": PATH_VERSION,
             "robot": self.robot, "scenario": self.scenario, "planner": self.planner, "seed": self.seed,
             "planning_time": self.planning_time, "status": self.status, "reason": self.reason,
             "objective": self.objective,
@@ -90,6 +91,9 @@ class Path:
 
 #: pose coordinates measured in metres (the others are angles)
 LINEAR = ("x", "y", "z")
+#: path.json's format name and version (fields: docs/formats.md, "path.json")
+PATH_FORMAT = "mcdpr-path"
+PATH_VERSION = 1
 
 
 @dataclass(frozen=True)
