@@ -22,7 +22,7 @@ from planner.export.ros import controller_groups, header, joint_arrays, ros_join
 from planner.model.robot import Robot
 
 NAMESPACE = "/mcdpr"
-BAG_VERSION = 9  # rosbag2 metadata version (Humble reads 5+, Jazzy 9)
+BAG_VERSION = 9  # rosbag2 metadata version (rosbags writes 8 or 9; not checked against a real Humble ros2 bag)
 
 
 def typestore():
