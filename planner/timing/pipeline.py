@@ -133,11 +133,20 @@ class ExportReport:
                 "geometric": self.geometric}
 
 
+def _scenario_file(source: str) -> str:
+    """The scenario file as ``mcdpr verify`` finds it again (a shipped file by its
+    ``environments/...`` name, valid on every machine)."""
+    from planner.shipped import display_path
+
+    return display_path(source) if FsPath(source).is_file() else str(source)
+
+
 def metadata(scenario: Scenario, path: Path, method: str, rate: float, duration, dynamic: bool,
              limits: JointLimits, rep: TimingReport, geo: GeometricPath, traj: Trajectory) -> dict:
     return {
         "robot": {"name": scenario.robot.name, "source": scenario.robot.source},
-        "scenario": {"name": scenario.name, "source": scenario.source},
+        "scenario": {"name": scenario.name, "source": scenario.source, "file": _scenario_file(scenario.source),
+                     "margin_min": float(scenario.planning.margin_min)},
         "planner": {"name": path.planner, "seed": path.seed, "status": path.status, "objective": path.objective,
                     "states": len(path.states)},
         "seed": path.seed,
@@ -209,9 +218,11 @@ def time_and_verify(scenario: Scenario, path: Path, method: str, rate: float = D
 
 def time_and_export(scenario: Scenario, path: Path, method: str, out_dir, rate: float = DEFAULT_RATE,
                     duration: float | None = None, dynamic: bool = False, *, limits: JointLimits | None = None,
-                    force: bool = False, figures: bool = False, verify_options=None) -> ExportReport:
+                    force: bool = False, figures: bool = False, verify_options=None,
+                    effort: str = "none") -> ExportReport:
     """Time, sample and verify ``path`` (:func:`time_and_verify`), then write
-    ``trajectory.csv``, ``trajectory.json`` and ``trajectory.yaml`` into ``out_dir`` when
+    ``trajectory.csv``, ``trajectory.json``, ``trajectory.yaml`` and the bag
+    ``trajectory_bag/`` (JointTrajectory effort: ``effort``, "none" or "tensions") into ``out_dir`` when
     the verification passed (or with ``force``; see the module docstring). With ``figures``
     also ``trajectory.png`` (joint positions, velocities against limits, tensions and
     normalised ZMP)."""
@@ -230,11 +241,17 @@ def time_and_export(scenario: Scenario, path: Path, method: str, out_dir, rate: 
         if ver.ok or force:
             meta["verification"] = {"passed": ver.ok, "violations": len(ver.violations),
                                     "first": ver.lines(10), "checked_points": ver.checked, "worst": ver.worst}
-            files = write_all(scenario.robot, samples, meta, tmp)
+            files = write_all(scenario.robot, samples, meta, tmp, effort=effort)
             out.mkdir(parents=True, exist_ok=True)
             for kind, f in files.items():
                 dst = out / FsPath(f).name
-                os.replace(f, dst)
+                if dst.is_dir():  # the bag of an earlier export: moved aside, then removed
+                    old = out / f".{dst.name}.old{os.getpid()}"
+                    os.replace(dst, old)
+                    os.replace(f, dst)
+                    shutil.rmtree(old, ignore_errors=True)
+                else:
+                    os.replace(f, dst)
                 written[kind] = str(dst)
             if figures:
                 from planner.export.figures import plot_trajectory
@@ -246,7 +263,7 @@ def time_and_export(scenario: Scenario, path: Path, method: str, out_dir, rate: 
             out.rmdir()  # nothing exported: leave no empty directory behind
     export_time = tv.sample_time + time.perf_counter() - t0
     if ver.ok:
-        msg = f"{rep.summary()}; verified ({ver.checked} points); wrote {out}/trajectory.csv|json|yaml"
+        msg = f"{rep.summary()}; verified ({ver.checked} points); wrote {out}/trajectory.csv|json|yaml|_bag"
     elif force:
         msg = f"{rep.summary()}; VERIFICATION FAILED ({len(ver.violations)} violations), written anyway (--force)"
     else:
