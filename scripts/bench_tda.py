@@ -3,15 +3,25 @@
 For each robot of the thesis study (MoPICK r = 1, planar 2-base r = 2, FASTKIT r = 2) the
 configurations are the samples of its test trajectory. Timed, in the same run:
 
-* ``tda``: the full call ``tension_distribution(robot, config)`` (cable geometry, wrench
-  matrix, tipping/sliding rows, reduction to lambda-space, exact interval or polygon,
-  centroid);
+* ``tda``: the full call ``tension_distribution(robot, config)`` (Python in, Python out):
+  for r <= 2 one compiled call (:mod:`planner.tda.evaluator`: cable geometry, wrench
+  matrix, tipping/sliding rows, QR reduction, exact interval or polygon, centroid);
+* ``general``: the same answer step by step, ``general_tension_distribution`` (the path
+  every call took before the compiled one: statics, SVD reduction, the same interval and
+  polygon functions), the baseline;
 * ``kernel``: ``distribute_tensions(W, w, G, h, ...)`` on prebuilt matrices;
 * ``lp``: ``scipy.optimize.linprog(method="highs")`` deciding feasibility of the same
   ``W t = w, G t <= h`` on the same prebuilt matrices (so the LP is not charged for building
-  them).
+  them);
+* ``batch``: ``TdaEvaluator.batch`` on the configurations repeated to ``--batch`` (arrays in
+  and out, all numba threads), configurations per second (median of the repeats).
 
-Usage: python scripts/bench_tda.py [--samples N] [--repeat K] [--out results/bench_tda]
+Agreement: the compiled call against the general path on every configuration (same
+feasibility and conflicts, largest tension difference) and feasibility against HiGHS.
+Targets (issue 18): single call <= 5 us median for r <= 2, >= 200x HiGHS, batch >= 500,000
+MoPICK configurations per second.
+
+Usage: python scripts/bench_tda.py [--samples N] [--repeat K] [--batch K] [--out results/bench_tda]
 Writes ``bench_tda.json`` and ``bench_tda.md``.
 """
 
@@ -30,7 +40,8 @@ from planner.model.config import Configuration
 from planner.statics.snapshot import statics_at
 from planner.studies.tda_study import thesis_cases
 from planner.tda import distribute_tensions, tension_distribution
-from planner.tda.distribute import required_wrench
+from planner.tda.distribute import general_tension_distribution, required_wrench
+from planner.tda.evaluator import tda_evaluator
 
 
 def _time_each(fn, items, repeat: int) -> np.ndarray:
@@ -44,7 +55,7 @@ def _time_each(fn, items, repeat: int) -> np.ndarray:
     return np.median(out, axis=0)
 
 
-def bench_case(case, samples: int, repeat: int) -> dict:
+def bench_case(case, samples: int, repeat: int, batch: int) -> dict:
     robot = case.robot
     times = np.linspace(0, case.duration, samples)
     items = []
@@ -56,9 +67,13 @@ def bench_case(case, samples: int, repeat: int) -> dict:
     labels = robot.constraint_labels
     # warm up the compiled kernels
     tension_distribution(robot, items[0][0], items[0][1])
+    general_tension_distribution(robot, items[0][0], items[0][1])
 
     def full(it):
         return tension_distribution(robot, it[0], it[1])
+
+    def general(it):
+        return general_tension_distribution(robot, it[0], it[1])
 
     def kernel(it):
         s = it[2]
@@ -70,17 +85,43 @@ def bench_case(case, samples: int, repeat: int) -> dict:
                        bounds=[(None, None)] * robot.m, method="highs")
 
     t_full = _time_each(full, items, repeat)
+    t_general = _time_each(general, items, repeat)
     t_kernel = _time_each(kernel, items, repeat)
     t_lp = _time_each(lp, items, repeat)
     agree = sum(bool(full(it).feasible) == (lp(it).status == 0) for it in items)
+    same, dt = 0, 0.0
+    for it in items:
+        a, b = full(it), general(it)
+        same += a.feasible == b.feasible and a.conflicts == b.conflicts and a.degenerate == b.degenerate
+        if a.feasible and b.feasible:
+            dt = max(dt, float(np.max(np.abs(a.tensions - b.tensions))))
+
+    # batch: the configurations repeated to ``batch``, with their wrenches
+    ev = tda_evaluator(robot)
+    reps = -(-batch // samples)
+    P = np.repeat(np.array([it[0].platform for it in items]), reps, axis=0)[:batch]
+    B = np.repeat(np.array([it[0].bases for it in items]), reps, axis=0)[:batch]
+    w = np.repeat(np.array([it[3] for it in items]), reps, axis=0)[:batch]
+    ev.batch(P[:10], B[:10], w[:10])
+    rates = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        T, ok = ev.batch(P, B, w)
+        rates.append(batch / (time.perf_counter() - t0))
+    single_T = np.array([full(it).tensions if full(it).feasible else np.full(robot.m, np.nan) for it in items])
+    batch_same = bool(np.allclose(np.repeat(single_T, reps, axis=0)[:batch], T, equal_nan=True, rtol=0, atol=1e-9))
     med = lambda a: float(np.median(a) * 1e6)
     return {
         "robot": robot.name, "r": robot.r, "configurations": samples,
-        "median_us": {"tda": med(t_full), "kernel": med(t_kernel), "lp_highs": med(t_lp)},
+        "median_us": {"tda": med(t_full), "general": med(t_general), "kernel": med(t_kernel), "lp_highs": med(t_lp)},
         "p90_us": {"tda": float(np.percentile(t_full, 90) * 1e6), "lp_highs": float(np.percentile(t_lp, 90) * 1e6)},
         "speedup_vs_lp": {"tda": float(np.median(t_lp) / np.median(t_full)),
+                          "general": float(np.median(t_lp) / np.median(t_general)),
                           "kernel": float(np.median(t_lp) / np.median(t_kernel))},
+        "speedup_vs_general": float(np.median(t_general) / np.median(t_full)),
         "feasibility_agrees_with_lp": f"{agree}/{samples}",
+        "same_as_general": f"{same}/{samples}", "max_tension_difference_N": dt,
+        "batch": {"configurations": batch, "per_second": float(np.median(rates)), "same_as_single": batch_same},
     }
 
 
@@ -88,12 +129,13 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--samples", type=int, default=400)
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--batch", type=int, default=200_000, help="configurations per batch timing")
     ap.add_argument("--out", default="results/bench_tda")
     args = ap.parse_args()
     rows = []
     for case in thesis_cases():
         print(f"[bench_tda] {case.robot.name}: {args.samples} configurations x {args.repeat} repeats", flush=True)
-        rows.append(bench_case(case, args.samples, args.repeat))
+        rows.append(bench_case(case, args.samples, args.repeat, args.batch))
     env = {"python": platform.python_version(), "machine": platform.machine(),
            "processor": platform.processor() or platform.machine(), "numpy": np.__version__,
            "scipy": __import__("scipy").__version__, "numba": __import__("numba").__version__}
@@ -103,13 +145,21 @@ def main() -> None:
     tmp.write_text(json.dumps({"environment": env, "results": rows}, indent=2))
     tmp.replace(out / "bench_tda.json")
     lines = ["# TDA speed against scipy HiGHS LP (same problem, same run)", "",
-             f"`python scripts/bench_tda.py --samples {args.samples} --repeat {args.repeat}`", "",
-             "| robot | r | median TDA (full call) [us] | median TDA kernel [us] | median HiGHS LP [us] | LP / TDA | feasibility agrees |",
-             "|---|---|---|---|---|---|---|"]
+             f"`python scripts/bench_tda.py --samples {args.samples} --repeat {args.repeat} --batch {args.batch}`", "",
+             "Single calls (Python in, Python out), medians over the configurations:", "",
+             "| robot | r | TDA call [us] | general path [us] | general / TDA | distribute_tensions on matrices [us] "
+             "| HiGHS LP [us] | LP / TDA | same as general | largest tension difference [N] | feasibility agrees with LP |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         m = r["median_us"]
-        lines.append(f"| {r['robot']} | {r['r']} | {m['tda']:.1f} | {m['kernel']:.1f} | {m['lp_highs']:.1f} | "
-                     f"{r['speedup_vs_lp']['tda']:.1f}x | {r['feasibility_agrees_with_lp']} |")
+        lines.append(f"| {r['robot']} | {r['r']} | {m['tda']:.2f} | {m['general']:.1f} | {r['speedup_vs_general']:.1f}x | "
+                     f"{m['kernel']:.1f} | {m['lp_highs']:.1f} | {r['speedup_vs_lp']['tda']:.0f}x | {r['same_as_general']} | "
+                     f"{r['max_tension_difference_N']:.1e} | {r['feasibility_agrees_with_lp']} |")
+    lines += ["", "Batched (arrays in and out, all numba threads):", "",
+              "| robot | configurations | per second | same as the single calls |", "|---|---|---|---|"]
+    for r in rows:
+        b = r["batch"]
+        lines.append(f"| {r['robot']} | {b['configurations']:,} | {b['per_second']:,.0f} | {b['same_as_single']} |")
     lines += ["", f"Environment: {json.dumps(env)}", ""]
     tmp = out / "bench_tda.md.tmp"
     tmp.write_text("\n".join(lines))

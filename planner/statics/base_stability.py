@@ -27,12 +27,18 @@ from planner.statics.frames import base_point
 @njit(cache=True)
 def constraint_count(ra) -> int:
     """Number of rows R of the full tension constraint system."""
-    m = ra.cable_base.shape[0]
+    return constraint_count_of(ra.cable_base, ra.friction, ra.n_contacts, ra.base_has_cables)
+
+
+@njit(cache=True)
+def constraint_count_of(cable_base, friction, n_contacts, base_has_cables) -> int:
+    """:func:`constraint_count` from the arrays it reads."""
+    m = cable_base.shape[0]
     R = 2 * m
-    for j in range(ra.base_mass.shape[0]):
-        if ra.base_has_cables[j]:
-            R += ra.n_contacts[j] + 1
-            if np.isfinite(ra.friction[j]):
+    for j in range(friction.shape[0]):
+        if base_has_cables[j]:
+            R += n_contacts[j] + 1
+            if np.isfinite(friction[j]):
                 R += 4
     return R
 
@@ -44,47 +50,63 @@ def tension_constraints(ra, bases: np.ndarray, a: np.ndarray, u: np.ndarray, wit
     With ``with_bases=False`` only the 2m cable-limit rows are returned (classical CDPR).
     ``a`` (m, 3) exit points and ``u`` (m, 3) unit vectors from :func:`cable_geometry`.
     """
-    m = ra.cable_base.shape[0]
-    R = constraint_count(ra) if with_bases else 2 * m
+    return tension_constraints_of(ra.cable_base, ra.t_min, ra.t_max, ra.base_mass, ra.base_com, ra.friction,
+                                  ra.contacts, ra.n_contacts, ra.base_has_cables, ra.gravity, bases, a, u,
+                                  with_bases)
+
+
+@njit(cache=True)
+def tension_constraints_of(cable_base, t_min, t_max, base_mass, base_com, friction, contacts, n_contacts,
+                           base_has_cables, gravity, bases, a, u, with_bases):
+    """:func:`tension_constraints` from the arrays of :class:`planner.model.robot.RobotArrays`
+    it reads (compiled callers pass them instead of the whole record)."""
+    m = cable_base.shape[0]
+    R = constraint_count_of(cable_base, friction, n_contacts, base_has_cables) if with_bases else 2 * m
     G = np.zeros((R, m))
     h = np.zeros(R)
     for i in range(m):
         G[i, i] = -1.0
-        h[i] = -ra.t_min[i]
+        h[i] = -t_min[i]
         G[m + i, i] = 1.0
-        h[m + i] = ra.t_max[i]
+        h[m + i] = t_max[i]
     if not with_bases:
         return G, h
     row = 2 * m
-    g = ra.gravity
-    for j in range(ra.base_mass.shape[0]):
-        if not ra.base_has_cables[j]:
+    g = gravity
+    for j in range(base_mass.shape[0]):
+        if not base_has_cables[j]:
             continue
-        pose = bases[j]
-        W = ra.base_mass[j] * g
-        com = base_point(pose, ra.base_com[j])
-        nc = ra.n_contacts[j]
-        # tipping about each footprint edge
+        # base frame to world by scalars (no (3,) temporaries: this runs per base and edge
+        # in every TDA call)
+        x0, y0 = bases[j, 0], bases[j, 1]
+        c, s = np.cos(bases[j, 2]), np.sin(bases[j, 2])
+        W = base_mass[j] * g
+        gx = x0 + c * base_com[j, 0] - s * base_com[j, 1]
+        gy = y0 + s * base_com[j, 0] + c * base_com[j, 1]
+        nc = n_contacts[j]
+        # tipping about each footprint edge (contact points on the ground, z = 0)
         for k in range(nc):
-            ck = base_point(pose, ra.contacts[j, k])
-            cn = base_point(pose, ra.contacts[j, (k + 1) % nc])
-            ex, ey = cn[0] - ck[0], cn[1] - ck[1]
+            k1 = (k + 1) % nc
+            ckx = x0 + c * contacts[j, k, 0] - s * contacts[j, k, 1]
+            cky = y0 + s * contacts[j, k, 0] + c * contacts[j, k, 1]
+            cnx = x0 + c * contacts[j, k1, 0] - s * contacts[j, k1, 1]
+            cny = y0 + s * contacts[j, k1, 0] + c * contacts[j, k1, 1]
+            ex, ey = cnx - ckx, cny - cky
             nrm = np.sqrt(ex * ex + ey * ey)
             ex /= nrm
             ey /= nrm
             for i in range(m):
-                if ra.cable_base[i] != j:
+                if cable_base[i] != j:
                     continue
-                dx, dy, dz = ck[0] - a[i, 0], ck[1] - a[i, 1], ck[2] - a[i, 2]
+                dx, dy, dz = ckx - a[i, 0], cky - a[i, 1], -a[i, 2]
                 # u_C . (d x u_i) with u_C = [ex, ey, 0]
                 cx = dy * u[i, 2] - dz * u[i, 1]
                 cy = dz * u[i, 0] - dx * u[i, 2]
                 G[row, i] = ex * cx + ey * cy
-            h[row] = W * (ex * (com[1] - ck[1]) - ey * (com[0] - ck[0]))
+            h[row] = W * (ex * (gy - cky) - ey * (gx - ckx))
             row += 1
         # sliding: friction pyramid faces in the base frame
-        mu = ra.friction[j]
-        c, s = np.cos(pose[2]), np.sin(pose[2])
+        mu = friction[j]
         if np.isfinite(mu):
             for face in range(4):
                 # face normal in the base frame: (+-1, 0, -mu) or (0, +-1, -mu)
@@ -94,13 +116,13 @@ def tension_constraints(ra, bases: np.ndarray, a: np.ndarray, u: np.ndarray, wit
                 wx = c * lx - s * ly
                 wy = s * lx + c * ly
                 for i in range(m):
-                    if ra.cable_base[i] == j:
+                    if cable_base[i] == j:
                         G[row, i] = wx * u[i, 0] + wy * u[i, 1] - mu * u[i, 2]
                 h[row] = mu * W
                 row += 1
         # no lift-off: -f_z <= 0
         for i in range(m):
-            if ra.cable_base[i] == j:
+            if cable_base[i] == j:
                 G[row, i] = -u[i, 2]
         h[row] = W
         row += 1

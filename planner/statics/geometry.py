@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from planner.statics.frames import base_point, platform_frame
+from planner.statics.frames import platform_frame
 
 
 def cable_geometry(ra, pose: np.ndarray, bases: np.ndarray):
@@ -45,10 +45,14 @@ def cable_geometry_of(model_code: int, cable_base: np.ndarray, exit_local: np.nd
     # element by element: row assignments and ``R @ v`` would also compile numba's
     # shape-mismatch error paths and a BLAS call (seconds of a machine's first run)
     for i in range(m):
-        ai = base_point(bases[cable_base[i]], exit_local[i])
+        j = cable_base[i]
+        c, s = np.cos(bases[j, 2]), np.sin(bases[j, 2])
+        e = exit_local[i]
+        a[i, 0] = bases[j, 0] + c * e[0] - s * e[1]  # base_point, without its (3,) temporary
+        a[i, 1] = bases[j, 1] + s * e[0] + c * e[1]
+        a[i, 2] = e[2]
         v = anchor_local[i]
         for r in range(3):
-            a[i, r] = ai[r]
             b[i, r] = pos[r] + R[r, 0] * v[0] + R[r, 1] * v[1] + R[r, 2] * v[2]
         d0 = a[i, 0] - b[i, 0]
         d1 = a[i, 1] - b[i, 1]

@@ -5,9 +5,14 @@ and its centroid, for any degree of redundancy r = m - n.
 * r = 2: the exact polygon by half-plane clipping (:mod:`planner.tda.polygon`), area centroid;
 * r >= 3: the exact polytope by vertex enumeration (:mod:`planner.tda.polytope`), volume
   centroid.
+
+From a configuration with r <= 2 the whole TDA is one compiled call
+(:mod:`planner.tda.fused`, :class:`planner.tda.evaluator.TdaEvaluator`, also batched), which
+:func:`tension_distribution` uses; :func:`distribute_tensions` takes prebuilt matrices.
 """
 
 from planner.tda.result import TensionDistribution
 from planner.tda.distribute import distribute_tensions, tension_distribution
+from planner.tda.evaluator import TdaEvaluator, tda_evaluator
 
-__all__ = ["TensionDistribution", "distribute_tensions", "tension_distribution"]
+__all__ = ["TensionDistribution", "TdaEvaluator", "distribute_tensions", "tda_evaluator", "tension_distribution"]

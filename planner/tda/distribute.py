@@ -118,7 +118,22 @@ def tension_distribution(robot: Robot, config: Configuration, payload: float = 0
     an optional ``external`` wrench (6,) on the platform.
 
     ``base_conditions=False`` gives the classical CDPR distribution (cable limits only).
+    Without ``statics``, robots with r <= 2 take one compiled call
+    (:mod:`planner.tda.evaluator`: the same answer, the null space in another basis);
+    given the statics, or for r >= 3, :func:`general_tension_distribution`.
     """
+    if statics is None and robot.r <= 2:
+        from planner.tda.evaluator import tda_evaluator
+
+        return tda_evaluator(robot)(config, payload, external, base_conditions)
+    return general_tension_distribution(robot, config, payload, external, base_conditions, statics)
+
+
+def general_tension_distribution(robot: Robot, config: Configuration, payload: float = 0.0,
+                                 external: np.ndarray | None = None, base_conditions: bool = True,
+                                 statics: Statics | None = None) -> TensionDistribution:
+    """:func:`tension_distribution` step by step: the statics (or the given ones), the
+    required wrench, then :func:`distribute_tensions`."""
     s = statics if statics is not None else statics_at(robot, config, with_bases=base_conditions)
     if base_conditions and s.G.shape[0] != len(robot.constraint_labels):
         raise ValueError("statics were computed without the base rows (with_bases=False) "
@@ -134,4 +149,4 @@ def tension_distribution(robot: Robot, config: Configuration, payload: float = 0
             "configuration", "", f"{exc.problem} (platform {list(config.platform)})") from None
 
 
-__all__ = ["distribute_tensions", "tension_distribution", "required_wrench"]
+__all__ = ["distribute_tensions", "tension_distribution", "general_tension_distribution", "required_wrench"]

@@ -53,10 +53,37 @@ def drop_constant_rows(A: np.ndarray, b: np.ndarray, G: np.ndarray, tol: float):
     keep = keep[:K].copy()
     Ak = np.empty((K, r))
     bk = np.empty(K)
-    for q in range(K):
-        Ak[q] = A[keep[q]]
+    for q in range(K):  # element by element (a row assignment is several times slower)
+        for i in range(r):
+            Ak[q, i] = A[keep[q], i]
         bk[q] = b[keep[q]]
     return Ak, bk, keep, worst
+
+
+@njit(cache=True)
+def zero_constant_rows(A: np.ndarray, b: np.ndarray, G: np.ndarray, tol: float) -> int:
+    """:func:`drop_constant_rows` in place: the rows constant on W t = w get A_k = 0 exactly
+    and a holding one b_k >= 0, so the interval and the polygon clip keep everything on
+    them, as if removed; a violated one is left for the caller. Returns the most violated constant row (b_k <
+    -tol), or -1 when every constant row holds."""
+    R, r = A.shape
+    worst = -1
+    for k in range(R):
+        a2 = 0.0
+        for i in range(r):
+            a2 += A[k, i] * A[k, i]
+        g2 = 0.0
+        for i in range(G.shape[1]):
+            g2 += G[k, i] * G[k, i]
+        if a2 <= 1e-24 * g2:
+            if b[k] < -tol:
+                if worst < 0 or b[k] < b[worst]:
+                    worst = k
+            elif b[k] < 0.0:
+                b[k] = 0.0  # holds within tol: as if dropped (0 <= b_k everywhere)
+            for i in range(r):
+                A[k, i] = 0.0
+    return worst
 
 
 @njit(cache=True)

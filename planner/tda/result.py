@@ -45,3 +45,14 @@ class TensionDistribution:
         if self.slack is None:
             return {}
         return {k: float(v) for k, v in zip(self.labels, self.slack)}
+
+
+def distribution(feasible, tensions, slack, labels, conflicts, method, degenerate, lam, particular,
+                 nullspace, vertices) -> TensionDistribution:
+    """A :class:`TensionDistribution` built without the dataclass' field-by-field frozen
+    ``__init__`` (a third of a compiled TDA call); the same object, for the compiled path."""
+    td = object.__new__(TensionDistribution)
+    td.__dict__.update(feasible=feasible, tensions=tensions, slack=slack, labels=labels, conflicts=conflicts,
+                       method=method, degenerate=degenerate, lam=lam, particular=particular,
+                       nullspace=nullspace, vertices=vertices)
+    return td

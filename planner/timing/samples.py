@@ -2,9 +2,8 @@
 configurations and rates, cable lengths, speeds and tensions, base wheel speeds, winch
 angles and the capacity margin.
 
-Tensions come from the project's tension distribution
-(:func:`planner.tda.distribute.distribute_tensions`, base conditions included) at each
-sample, for the wrench the cables must supply there: the weight of platform and payload of
+Tensions come from the project's tension distribution (the batched compiled TDA,
+:meth:`planner.tda.evaluator.TdaEvaluator.batch`, base conditions included) at each sample, for the wrench the cables must supply there: the weight of platform and payload of
 the sample's segment plus the inertial term of the platform's acceleration
 (:func:`planner.timing.dynamics.required_wrenches`); NaN where no tensions exist (the
 sample is then reported by the verifier). The margin is the capacity margin of the
@@ -19,8 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.scenario.model import Scenario
-from planner.statics.snapshot import statics_kernel
-from planner.tda.distribute import distribute_tensions
+from planner.tda.evaluator import tda_evaluator
 from planner.timing.dynamics import required_wrenches, static_wrench6
 from planner.timing.joint_space import base_kinematics, cable_kinematics, unpack, winch_angles
 from planner.timing.trajectory import Trajectory
@@ -62,26 +60,11 @@ class TrajectorySamples:
 
 def tensions_along(scenario: Scenario, X: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """TDA tensions (K, m) for configurations X (K, d) and required wrenches w (K, n), and
-    a (K,) feasibility mask (infeasible rows NaN)."""
+    a (K,) feasibility mask (infeasible rows NaN): the batched compiled TDA, in parallel."""
     robot = scenario.robot
-    ra = robot.arrays
     n_pose = len(robot.platform.model.pose_coords)
     P, B = unpack(X, n_pose)
-    P = np.ascontiguousarray(P)
-    B = np.ascontiguousarray(B)
-    T = np.full((len(X), robot.m), np.nan)
-    ok = np.zeros(len(X), dtype=bool)
-    labels = robot.constraint_labels
-    for k in range(len(X)):
-        _, _, _, _, W, G, h = statics_kernel(ra, P[k], B[k], True)
-        try:
-            td = distribute_tensions(W, w[k], G, h, ra.t_min, ra.t_max, labels)
-        except ValueError:  # rank-deficient wrench matrix
-            continue
-        if td.feasible:
-            T[k] = td.tensions
-            ok[k] = True
-    return T, ok
+    return tda_evaluator(robot).batch(P, B, w)
 
 
 def margins_along(scenario: Scenario, X: np.ndarray, payload: np.ndarray) -> np.ndarray:
