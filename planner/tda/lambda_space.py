@@ -27,6 +27,19 @@ def reduce_to_lambda(W: np.ndarray, w: np.ndarray, G: np.ndarray, h: np.ndarray)
 
 
 @njit(cache=True)
+def row_is_constant(A: np.ndarray, G: np.ndarray, k: int) -> bool:
+    """Whether row k is constant on W t = w: |A_k| <= 1e-12 |G_k| (round-off of the
+    reduction)."""
+    a2 = 0.0
+    for i in range(A.shape[1]):
+        a2 += A[k, i] * A[k, i]
+    g2 = 0.0
+    for i in range(G.shape[1]):
+        g2 += G[k, i] * G[k, i]
+    return a2 <= 1e-24 * g2
+
+
+@njit(cache=True)
 def drop_constant_rows(A: np.ndarray, b: np.ndarray, G: np.ndarray, tol: float):
     """Split off the rows constant on W t = w (|A_k| <= 1e-12 |G_k|, round-off of the SVD).
 
@@ -38,13 +51,7 @@ def drop_constant_rows(A: np.ndarray, b: np.ndarray, G: np.ndarray, tol: float):
     K = 0
     worst = -1
     for k in range(R):
-        a2 = 0.0
-        for i in range(r):
-            a2 += A[k, i] * A[k, i]
-        g2 = 0.0
-        for i in range(G.shape[1]):
-            g2 += G[k, i] * G[k, i]
-        if a2 <= 1e-24 * g2:
+        if row_is_constant(A, G, k):
             if b[k] < -tol and (worst < 0 or b[k] < b[worst]):
                 worst = k
         else:
@@ -64,18 +71,12 @@ def drop_constant_rows(A: np.ndarray, b: np.ndarray, G: np.ndarray, tol: float):
 def zero_constant_rows(A: np.ndarray, b: np.ndarray, G: np.ndarray, tol: float) -> int:
     """:func:`drop_constant_rows` in place: the rows constant on W t = w get A_k = 0 exactly
     and a holding one b_k >= 0, so the interval and the polygon clip keep everything on
-    them, as if removed; a violated one is left for the caller. Returns the most violated constant row (b_k <
-    -tol), or -1 when every constant row holds."""
+    them, as if removed; a violated one is left for the caller. Returns the most violated
+    constant row (b_k < -tol), or -1 when every constant row holds."""
     R, r = A.shape
     worst = -1
     for k in range(R):
-        a2 = 0.0
-        for i in range(r):
-            a2 += A[k, i] * A[k, i]
-        g2 = 0.0
-        for i in range(G.shape[1]):
-            g2 += G[k, i] * G[k, i]
-        if a2 <= 1e-24 * g2:
+        if row_is_constant(A, G, k):
             if b[k] < -tol:
                 if worst < 0 or b[k] < b[worst]:
                     worst = k
