@@ -125,7 +125,7 @@ def announce_compiles(command: str | None = None, stream: TextIO | None = None) 
     return ann
 
 
-def _in_cache(dispatcher) -> bool:
+def in_cache(dispatcher) -> bool:
     """Whether numba's on-disk cache holds an index for ``dispatcher`` (any signature)."""
     try:
         return os.path.exists(dispatcher._cache._cache_file._index_path)
@@ -134,6 +134,11 @@ def _in_cache(dispatcher) -> bool:
 
 
 _helper: list[subprocess.Popen] = []  # at most one helper per process
+
+
+#: the helper process's module (it builds a validity checker, so it lives above this module)
+HELPER = "planner.planning.compile_helper"
+MARGIN_DONE = "margin compiled"  # the helper's stdout line after stage 1
 
 
 def compile_margin_in_background() -> subprocess.Popen | None:
@@ -149,13 +154,13 @@ def compile_margin_in_background() -> subprocess.Popen | None:
         return _helper[0] if _helper[0].poll() is None else None
     from planner.wrench import fast_margin
 
-    if _in_cache(fast_margin._zono_single):
+    if in_cache(fast_margin.zono_single):
         return None
     root = str(Path(__file__).resolve().parents[1])  # the directory holding this package
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([root, *filter(None, [os.environ.get("PYTHONPATH")])]),
            "MCDPR_COMPILE_NOTICE": "0"}
     try:
-        proc = subprocess.Popen([sys.executable, "-m", "planner.kernels", "margin", "checks"], env=env,
+        proc = subprocess.Popen([sys.executable, "-m", HELPER, "margin", "checks"], env=env,
                                 stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
     except OSError:
         return None
@@ -165,7 +170,6 @@ def compile_margin_in_background() -> subprocess.Popen | None:
     return proc
 
 
-MARGIN_DONE = "margin compiled"  # the helper's stdout line after stage 1
 
 
 def wait_for_margin(proc: subprocess.Popen | None, timeout: float = 300.0) -> bool:
@@ -190,46 +194,3 @@ def wait_for(proc: subprocess.Popen | None, timeout: float = 300.0) -> bool:
     except subprocess.TimeoutExpired:
         proc.kill()
         return False
-
-
-def _compile_margin() -> None:
-    """Stage 1: the zonotope-path kernel, for any zonotope-path robot (the compiled code
-    depends on the argument types only, the same for every such robot)."""
-    from planner.model.loader import load_robot
-    from planner.wrench.fast_margin import MarginEvaluator
-
-    MarginEvaluator(load_robot("mopick")).warm_up(batch=False)
-
-
-def example_checker():
-    """The validity checker stage 2 compiles with, and its start configuration (the
-    argument types, which are what numba specialises on, are the same for every scenario
-    of a zonotope-path robot; tests/test_kernels.py checks this on generated rooms)."""
-    from planner.planning.validity import ValidityChecker
-    from planner.scenario import load_scenario
-
-    sc = load_scenario("mopick_experiment")
-    return ValidityChecker(sc, 0.0, sc.planning.margin_min), sc.start
-
-
-def _compile_checks(wait_s: float = 30.0) -> None:
-    """Stage 2: ``classify_configs`` (through a one-configuration check), after waiting up
-    to ``wait_s`` for the planner's process to cache the collision kernel it calls (that
-    process compiles it first; compiling it here as well would only make this stage late)."""
-    from planner.collision.broad_phase import may_collide_at
-
-    deadline = time.monotonic() + wait_s
-    while not _in_cache(may_collide_at) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    checker, start = example_checker()
-    checker(start)
-
-
-if __name__ == "__main__":
-    stages = sys.argv[1:]
-    if stages not in (["margin"], ["margin", "checks"]):
-        raise SystemExit("usage: python -m planner.kernels margin [checks]")
-    _compile_margin()
-    print(MARGIN_DONE, flush=True)
-    if "checks" in stages:
-        _compile_checks()

@@ -1,6 +1,6 @@
 """One definition of the check resolution and of each limit's tolerance, shared by the
 planners' checks (:mod:`planner.planning.validity`), the timing's validation
-(:mod:`planner.timing.geometric`) and the verifier (:mod:`planner.verify`).
+(:mod:`planner.timing.geometric`) and the verifier (:mod:`planner.verification`).
 
 Every check compares against the same limits (cable lengths, ``margin_min``, ``d_min``,
 collisions with obstacles). The planners accept a value only when it is within the limit

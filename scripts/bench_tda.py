@@ -4,7 +4,7 @@ For each robot of the thesis study (MoPICK r = 1, planar 2-base r = 2, FASTKIT r
 configurations are the samples of its test trajectory. Timed, in the same run:
 
 * ``tda``: the full call ``tension_distribution(robot, config)`` (Python in, Python out):
-  for r <= 2 one compiled call (:mod:`planner.tda.evaluator`: cable geometry, wrench
+  for r <= 2 one compiled call (:mod:`planner.tensions.evaluator`: cable geometry, wrench
   matrix, tipping/sliding rows, QR reduction, exact interval or polygon, centroid);
 * ``general``: the same answer step by step, ``general_tension_distribution`` (the path
   every call took before the compiled one: statics, SVD reduction, the same interval and
@@ -39,9 +39,9 @@ from scipy.optimize import linprog
 from planner.model.config import Configuration
 from planner.statics.snapshot import statics_at
 from planner.studies.tda_study import thesis_cases
-from planner.tda import distribute_tensions, tension_distribution
-from planner.tda.distribute import general_tension_distribution, required_wrench
-from planner.tda.evaluator import tda_evaluator
+from planner.tensions import distribute_tensions, tension_distribution
+from planner.tensions.distribute import general_tension_distribution, required_wrench
+from planner.tensions.evaluator import tda_evaluator
 
 
 def _time_each(fn, items, repeat: int) -> np.ndarray:

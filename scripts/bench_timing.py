@@ -134,7 +134,7 @@ def bench_ruckig(sc, repeat: int) -> dict:
 
 
 def bench_export(sc, repeat: int) -> dict:
-    from planner.export.writers import csv_text, json_text, ros_yaml_text, write_all
+    from planner.exporters.writers import csv_text, json_text, ros_yaml_text, write_all
     from planner.planning.multi_segment import plan_scenario
     from planner.timing import time_path
     from planner.timing.samples import sample_trajectory
@@ -163,9 +163,9 @@ def bench_export(sc, repeat: int) -> dict:
 
 
 def examples(out: Path) -> dict:
-    from planner.export.figures import plot_trajectory
+    from planner.viz.trajectory import plot_trajectory
     from planner.planning.multi_segment import plan_scenario
-    from planner.timing import time_and_export
+    from planner.pipeline import time_and_export
 
     sc = load_scenario("mopick_test")
     paths = {"rrt": plan_scenario(sc, "RRTConnect", 10, seed=1),

@@ -22,7 +22,7 @@ is reported next to the least margin at the steps).
 
 Writes to ``--out`` (default results/transcription), each file atomically (temp + rename):
 ``bench.json`` and ``bench.md`` (the numbers), ``path_<scenario>.json`` (the cold run's
-path), ``plan_<scenario>.png`` (floor plan, via ``planner.cli.plan_cmd.plot_plan``),
+path), ``plan_<scenario>.png`` (floor plan, via ``planner.viz.plan.plot_plan``),
 ``margin_<scenario>.png`` and ``velocity_<scenario>.png`` (clamped-spline velocity
 profiles of the platform and the bases over the thesis' profile time, as Fig. 6.14/6.20).
 
@@ -46,7 +46,7 @@ ROOT = FsPath(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from planner.atomic import save_figure_atomic, write_text_atomic  # noqa: E402
-from planner.cli.plan_cmd import plot_margin, plot_plan  # noqa: E402
+from planner.viz.plan import plot_margin, plot_plan  # noqa: E402
 from planner.planning.multi_segment import plan_scenario  # noqa: E402
 from planner.planning.transcription import path_profile, plan_transcription  # noqa: E402
 from planner.planning.transcription import problem as tr_problem  # noqa: E402

@@ -6,7 +6,7 @@ state with the validity checker of its segment's payload, every edge at fine res
 with ``ValidityChecker.motion``), and writes into OUT:
 
 * ``path.json`` (the format of ``mcdpr plan``), ``plan.png`` and ``margin.png`` (drawn by
-  ``planner.cli.plan_cmd.plot_plan`` / ``plot_margin``, as for the OMPL planner);
+  ``planner.viz.plan.plot_plan`` / ``plot_margin``, as for the OMPL planner);
 * ``phase1_mu.png``: mu at the next way-point against the iteration of Algorithm 1, one
   curve per segment (thesis Fig. 6.10e);
 * ``summary.json`` and ``summary.md``: run time, min mu, states, iterations, smoothing
@@ -31,7 +31,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import numpy as np  # noqa: E402
 
 from planner.atomic import save_figure_atomic, write_text_atomic
-from planner.cli.plan_cmd import plot_margin, plot_plan  # noqa: E402
+from planner.viz.plan import plot_margin, plot_plan  # noqa: E402
 from planner.planning.iterative import plan_iterative  # noqa: E402
 from planner.planning.validity import ValidityChecker  # noqa: E402
 from planner.scenario import load_scenario  # noqa: E402

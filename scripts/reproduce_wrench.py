@@ -29,7 +29,8 @@ from planner.wrench.aws_hrep import aws_facets
 from planner.wrench.aws_vrep import aws_hull
 from planner.wrench.capacity_margin import capacity_margin, required_wrench_set
 from planner.wrench.tension_space import tension_spaces
-from planner.wrench.workspace import plot_workspace, workspace_map
+from planner.viz.workspace import plot_workspace
+from planner.wrench.workspace import workspace_map
 
 def _save(fig, path: Path) -> None:
     tmp = path.with_name(path.stem + ".tmp" + path.suffix)

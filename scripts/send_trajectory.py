@@ -12,7 +12,7 @@ per controller group (a base: its cables' joints, then x, y, yaw; see docs/forma
 then the script waits for every result. Exit status 0 when every goal succeeded.
 
 The message building (:func:`goals_from_bag`) takes the message classes as arguments, so
-it is tested with ``rosbags``' types (tests/export/test_ros_bag.py) where ROS is absent.
+it is tested with ``rosbags``' types (tests/exporters/test_ros_bag.py) where ROS is absent.
 """
 
 from __future__ import annotations
@@ -23,8 +23,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from planner.export.bag import read_bag  # noqa: E402
-from planner.export.ros import follow_joint_trajectory_goal  # noqa: E402
+from planner.exporters.bag import read_bag  # noqa: E402
+from planner.exporters.ros import follow_joint_trajectory_goal  # noqa: E402
 
 SUFFIX = "/joint_trajectory"
 

@@ -370,7 +370,7 @@ def reference_wrench(case: RobotCase, payload: float = 0.0, external="case") -> 
 
 def tda(case: RobotCase, base_conditions: bool = True):
     """planner's tension distribution for a case (with the case's external wrench)."""
-    from planner.tda import tension_distribution
+    from planner.tensions import tension_distribution
     return tension_distribution(case.robot, case.config, external=case.external,
                                 base_conditions=base_conditions)
 

@@ -11,7 +11,7 @@ import numpy as np
 from numba import njit
 from numba.core import event
 
-from planner.kernels import CompileAnnouncer
+from planner.kernels import HELPER, CompileAnnouncer
 
 
 def test_notices_for_top_level_compiles_only():
@@ -69,15 +69,15 @@ def test_no_background_compile_when_cached_or_disabled(monkeypatch):
 
 
 def test_background_compile_helper_runs(tmp_path):
-    """The helper process itself (python -m planner.kernels margin) compiles into the cache
+    """The helper process itself (python -m planner.planning.compile_helper margin) compiles into the cache
     it is given and exits 0."""
     import os
 
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
-    r = subprocess.run([sys.executable, "-m", "planner.kernels", "margin"], env=env, capture_output=True,
+    r = subprocess.run([sys.executable, "-m", HELPER, "margin"], env=env, capture_output=True,
                        text=True, timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]
-    assert any(p.suffix == ".nbi" and "_zono_single" in p.name for p in tmp_path.rglob("*")), list(tmp_path.rglob("*"))
+    assert any(p.suffix == ".nbi" and "zono_single" in p.name for p in tmp_path.rglob("*")), list(tmp_path.rglob("*"))
 
 
 def _kernel_types(checker, start) -> tuple:
@@ -92,7 +92,7 @@ def test_the_helpers_second_stage_compiles_the_specialisation_planners_use():
     """The helper compiles classify_configs with the shipped experiment's checker; numba
     reuses that compiled code only for the same argument types, so they must be what a
     planner's checker passes on other scenarios and on generated rooms, payload or not."""
-    from planner.kernels import example_checker
+    from planner.planning.compile_helper import example_checker
     from planner.planning.validity import ValidityChecker
     from planner.rooms import RoomRequest, generate_rooms
     from planner.scenario import load_scenario

@@ -8,7 +8,7 @@
 * :mod:`~planner.bench.executors`: in-process, local worker processes, Dask cluster;
 * :mod:`~planner.bench.runner`: :func:`run_benchmark` and :func:`write_reports`;
 * :mod:`~planner.bench.ompl_log`, :mod:`~planner.bench.database`: OMPL logs and the Planner Arena database;
-* :mod:`~planner.bench.summary`, :mod:`~planner.bench.figures`, :mod:`~planner.bench.environment`.
+* :mod:`~planner.bench.summary`, :mod:`~planner.viz.bench` (figures), :mod:`~planner.bench.environment`.
 """
 
 from planner.bench.execute import execute_run

@@ -10,13 +10,13 @@ model, :func:`planner.planning.validity.interpolate`), so lengths are polyline l
 
 from __future__ import annotations
 
-import re
 
 import numpy as np
 
 from planner.model.config import Configuration
 from planner.planning.path import Lengths, Path
 from planner.planning.path import path_lengths as lengths_of
+from planner.planning.result import reason_category
 from planner.planning.validity import ValidityChecker, interpolate
 from planner.scenario.model import Scenario
 
@@ -105,17 +105,6 @@ FAILURES = ("none", "time limit", "invalid start", "no valid goal layout", "not 
 #: OMPL PlannerStatus values (ompl::base::PlannerStatus::StatusType) used for the runs
 STATUS_EXACT, STATUS_TIMEOUT, STATUS_INVALID_START, STATUS_INVALID_GOAL, STATUS_CRASH, STATUS_UNKNOWN = 6, 4, 1, 2, 7, 0
 
-_PATTERNS = (
-    ("invalid start", re.compile(r"start (configuration )?(is invalid|lies outside)", re.I)),
-    ("no valid goal layout", re.compile(r"no valid (base )?layout|no valid goal|goal .*invalid|unreachable", re.I)),
-    ("time limit", re.compile(r"time limit|found no path in|timeout|User_Requested_Stop|Maximum_CpuTime|"
-                              r"Maximum_WallTime", re.I)),
-    ("not converged", re.compile(r"IPOPT|Infeasible_Problem|Restoration_Failed|Maximum_Iterations|"
-                                 r"converge|check:", re.I)),
-    ("planner error", re.compile(r"\braised\b|Error:", re.I)),
-)
-
-
 def failure_category(status: str, reason: str, verified: bool | None, trajectory_verified: bool | None = None,
                      timing_failed: bool = False) -> str:
     """One of :data:`FAILURES` for a run (``status`` exact/failed/error, ``reason`` the
@@ -134,10 +123,7 @@ def failure_category(status: str, reason: str, verified: bool | None, trajectory
         if trajectory_verified is False:
             return "trajectory failed verification"
         return "none"
-    for name, pat in _PATTERNS:
-        if pat.search(reason or ""):
-            return name
-    return "other"
+    return reason_category(reason)
 
 
 def counts_as_solved(record: dict) -> bool:

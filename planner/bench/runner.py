@@ -164,7 +164,7 @@ SOLVED_MEANING_UNTIMED = "the planner returned an exact path and every state and
 
 
 def _timing_text(request: BenchRequest) -> str:
-    from planner.timing.pipeline import DEFAULT_RATE
+    from planner.timing.rates import DEFAULT_RATE
 
     if not request.timing:
         return "none (paths not timed)"
@@ -223,7 +223,7 @@ def write_reports(out, request: BenchRequest, records: list[dict], env: dict | N
                   title: str = "benchmark") -> dict[str, object]:
     """OMPL logs, database, summary and figures of ``records`` (those of ``request``)."""
     from planner.bench.database import build_database, table_counts
-    from planner.bench.figures import write_figures
+    from planner.viz.bench import write_figures
     from planner.bench.summary import success, summarize, write_summary
     from planner.bench.execute import _scenario
     from planner.bench.spec import file_sha256, portable_ref, resolve_scenario_file
@@ -268,6 +268,6 @@ def write_reports(out, request: BenchRequest, records: list[dict], env: dict | N
            f"{env.get('executor')}{_load_text(env)}.\n\nRegenerate (resumes; delete the directory to start over): "
            f"`{env.get('command') or command_line(request, out)}`")
     files["summary"] = write_summary(out, rows, f"Benchmark {title}", pre)
-    files["figures"] = write_figures(out, records, keys, request.planners, request.times)
+    files["figures"] = write_figures(out, records, keys, request.planners, request.times, success)
     write_atomic(out / "environment.json", json.dumps(env, indent=1))  # of the last invocation that ran runs
     return files

@@ -27,7 +27,6 @@ from dataclasses import InitVar, asdict, dataclass, field
 from pathlib import Path
 
 from planner.errors import InputError
-from planner.planning.multi_segment import SCENARIO_PLANNERS  # the whole-scenario planners (not OMPL's)
 
 _SAFE = re.compile(r"[^A-Za-z0-9_.-]+")
 
@@ -40,7 +39,11 @@ def known_planners() -> tuple[str, ...]:
 
 
 def is_ompl(planner: str) -> bool:
-    return planner not in SCENARIO_PLANNERS
+    """Whether ``planner`` is one of OMPL's (planned segment by segment, logged as
+    ``geometric_NAME``); the scenario-level and user planners are not."""
+    from planner.planning.ompl_planner import PLANNERS
+
+    return planner in PLANNERS
 
 
 def check_planner(name: str, source: str = "--planners") -> str:
@@ -146,7 +149,7 @@ class BenchRequest:
         if self.objective not in OBJECTIVES:
             raise InputError("--objective", "", f"unknown objective {self.objective!r}; choose from {', '.join(OBJECTIVES)}")
         if self.timing is not None:
-            from planner.timing.pipeline import METHODS
+            from planner.timing.parametrize import METHODS
 
             if self.timing not in METHODS:
                 raise InputError("--timing", "", f"unknown parametrization {self.timing!r}; choose from "

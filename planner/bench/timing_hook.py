@@ -1,11 +1,11 @@
 """The benchmark's timing stage: the trajectory a user of ``mcdpr plan --timing METHOD`` gets.
 
 :func:`timed_trajectory` is the one place the benchmark touches the timing package. It
-calls :func:`planner.timing.pipeline.time_and_verify`, the first half of what ``mcdpr plan
---timing`` runs (:func:`~planner.timing.pipeline.time_and_export`): time the path with the
+calls :func:`planner.pipeline.time_and_verify`, the first half of what ``mcdpr plan
+--timing`` runs (:func:`~planner.pipeline.time_and_export`): time the path with the
 method (robot file's velocity limits, default acceleration limits, no dynamic constraint),
 sample it at the default export rate and check the samples with the independent verifier
-(:func:`planner.verify.verify_samples`, the check of ``mcdpr verify``). No file is written.
+(:func:`planner.verification.verify_samples`, the check of ``mcdpr verify``). No file is written.
 A run whose trajectory cannot be timed or fails verification is not a solution a user can
 execute, so the benchmark does not count it as solved
 (:func:`planner.bench.metrics.counts_as_solved`).
@@ -54,7 +54,8 @@ def timed_trajectory(scenario, path, method: str = "toppra") -> TimingResult:
     """Time ``path`` (a solved :class:`~planner.planning.path.Path` of ``scenario``) with
     ``method`` and verify the trajectory as ``mcdpr plan --timing`` does (see the module
     docstring). Never raises for a timing failure: it is the result's ``failure``."""
-    from planner.timing.pipeline import check_method, time_and_verify
+    from planner.pipeline import time_and_verify
+    from planner.timing.parametrize import check_method
 
     check_method(method)
     if not getattr(path, "ok", False) or len(path.states) < 2:

@@ -9,6 +9,16 @@ import sys
 from planner.errors import InputError
 
 _NUMERIC = re.compile(r"^-[\d.]")
+#: the library's error sources that stand for a command-line flag
+FLAGS = {"planner": "--planner", "options": "--set"}
+
+
+def as_flags(exc: InputError) -> InputError:
+    """The library's error in the CLI's terms: a source that is a library field (``planner``,
+    ``options``) is named by its flag."""
+    if exc.source in FLAGS:
+        return InputError(FLAGS[exc.source], exc.field, exc.problem)
+    return exc
 
 
 def join_negative_values(argv: list[str], value_options: set[str]) -> list[str]:
@@ -78,7 +88,7 @@ def main(argv: list[str] | None = None) -> int:
                 raise InputError(f"--{name}" if name in ("out", "export", "config") else name, "", "must not be empty")
         return int(args.func(args) or 0)
     except InputError as exc:
-        print(f"mcdpr {args.command}: error: {exc}", file=sys.stderr)
+        print(f"mcdpr {args.command}: error: {as_flags(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"mcdpr {args.command}: interrupted", file=sys.stderr)

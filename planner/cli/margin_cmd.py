@@ -111,7 +111,8 @@ def run_margin(args) -> int:
 
 
 def run_workspace(args) -> int:
-    from planner.wrench.workspace import parse_grid, plot_workspace, workspace_map
+    from planner.viz.workspace import plot_workspace
+    from planner.wrench.workspace import parse_grid, workspace_map
 
     robot = load_robot(args.robot)
     bases = parse_bases(args.bases)

@@ -6,9 +6,7 @@ from __future__ import annotations
 import math
 from pathlib import Path as FsPath
 
-import numpy as np
 
-from planner.atomic import save_figure_atomic
 from planner.errors import InputError
 
 
@@ -16,15 +14,11 @@ from planner.errors import InputError
 MAX_SEED = 2 ** 63 - 1
 
 
-def _save(fig, path):
-    return save_figure_atomic(fig, path, dpi=110, bbox_inches="tight")
-
-
 def register(sub) -> None:
-    from planner.planning.multi_segment import planner_names
+    from planner.planning.builtin_planners import names
     from planner.planning.ompl_planner import OBJECTIVES
 
-    PLANNERS = planner_names()
+    PLANNERS = names()  # the shipped ones (registered planners are found when the command runs)
     p = sub.add_parser("plan", help="plan a scenario (OMPL, iterative, transcription or hybrid planner)",
                        description="Plan the scenario's way-points in order with any planner: an OMPL planner "
                        "(segment by segment, each from where the last ended), the thesis' iterative planner, "
@@ -32,7 +26,7 @@ def register(sub) -> None:
                        "initial guess); every state keeps the capacity margin >= margin_min, cable lengths "
                        "within limits and no collision.")
     p.add_argument("scenario", help="scenario file (TOML) or a shipped scenario name")
-    p.add_argument("--planner", default="RRTConnect", help=f"one of {', '.join(PLANNERS)} (default RRTConnect)")
+    p.add_argument("--planner", default="RRTConnect", help=f"one of {', '.join(PLANNERS)} or a registered planner (default RRTConnect)")
     p.add_argument("--time", type=float, default=None, metavar="S",
                    help="time limit [s]: per segment for OMPL planners (default: the scenario's), the whole run "
                    "for iterative, IPOPT's for transcription")
@@ -87,7 +81,7 @@ def run(args) -> int:
                 raise InputError(flag, "", "needs --timing METHOD (cubic, toppra or ruckig)")
     rate = 100.0 if args.rate is None else args.rate
     if args.timing is not None:  # the timing stage's limits, checked before planning
-        from planner.timing.pipeline import check_duration, check_rate
+        from planner.timing.rates import check_duration, check_rate
 
         check_rate(rate)
         if args.duration is not None:
@@ -124,6 +118,8 @@ def run(args) -> int:
     path.to_json(out / "path.json")
     written = [out / "path.json"]
     if not getattr(args, "no_figures", False) and path.states:
+        from planner.viz.plan import plot_margin, plot_plan
+
         plot_plan(sc, path, out / "plan.png")
         plot_margin(sc, path, out / "margin.png")
         written += [out / "plan.png", out / "margin.png"]
@@ -137,7 +133,7 @@ def run(args) -> int:
           f"in {path.planning_time:.2f} s; min margin {mu.min():.3f} (>= {sc.planning.margin_min:g})"
           f"{_repairs(path)}; wrote {files}")
     if args.timing is not None:
-        from planner.timing import time_and_export
+        from planner.pipeline import time_and_export
 
         rep = time_and_export(sc, path, args.timing, FsPath(args.export or args.out), rate=rate,
                               duration=args.duration, dynamic=args.dynamic, effort=args.effort)
@@ -158,71 +154,3 @@ def _ipopt_progress(iteration: int, objective: float, seconds: float) -> None:
 def _repairs(path) -> str:
     n = len(path.extra.get("margin_repairs", []))
     return f" after {n} margin repair{'s' if n > 1 else ''}" if n else ""
-
-
-def plot_plan(sc, path, target) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.patches import Circle
-
-    from planner.collision.floor_plan import draw_floor_plan
-
-    robot = sc.robot
-    coords = robot.platform.model.pose_coords
-    ix = coords.index("x")
-    iy = coords.index("y") if "y" in coords else None
-    fig, ax = plt.subplots(figsize=(8, 6))
-    radii = [b.radius if b.radius is not None else float(np.max(np.linalg.norm(b.footprint, axis=1)))
-             for b in robot.bases]
-    draw_floor_plan(ax, sc, base_radius=max(radii))  # light grey: obstacles inflated by the base radius
-    P = np.array([s.platform for s in path.states])
-    B = np.array([s.bases for s in path.states])
-    colors = plt.cm.tab10(np.arange(robot.p) % 10)
-    for j in range(robot.p):
-        ax.plot(B[:, j, 0], B[:, j, 1], "-o", ms=2, color=colors[j], lw=1, label=robot.bases[j].name)
-    py = P[:, iy] if iy is not None else np.zeros(len(P))
-    ax.plot(P[:, ix], py, "k-", lw=2, label="platform")
-    # cables at the start and at each segment's last state (the way-points)
-    ends = [0] + [i for i in range(len(path.states)) if i == len(path.states) - 1
-                  or path.states[i + 1].segment != path.states[i].segment]
-    for i in ends:
-        s = path.states[i]
-        for c in robot.cables:
-            b = s.bases[c.base]
-            ax.plot([b[0], s.platform[ix]], [b[1], s.platform[iy] if iy is not None else 0.0], color="tab:red", lw=0.6, alpha=0.6)
-        for j, b in enumerate(s.bases):
-            r = robot.bases[j].radius or 0.1
-            ax.add_patch(Circle(b[:2], r, fill=False, color=colors[j], lw=0.8))
-    for k, wp in enumerate(sc.waypoints):
-        ax.plot(wp.platform[ix], wp.platform[iy] if iy is not None else 0.0, "k*", ms=10)
-        ax.annotate(f"wp{k + 1}", (wp.platform[ix], wp.platform[iy] if iy is not None else 0.0), fontsize=8,
-                    xytext=(4, 4), textcoords="offset points")
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_title(f"{sc.name}: {path.planner} seed {path.seed} ({path.status})")
-    ax.legend(fontsize=7, loc="best")
-    _save(fig, FsPath(target))
-    plt.close(fig)
-
-
-def plot_margin(sc, path, target) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(8, 3))
-    mu = path.margins
-    ax.plot(np.arange(len(mu)), mu, "-o", ms=3)
-    ax.axhline(sc.planning.margin_min, color="tab:red", ls="--", label="margin_min")
-    for i in range(1, len(path.states)):
-        if path.states[i].segment != path.states[i - 1].segment:
-            ax.axvline(i - 0.5, color="0.7", lw=0.8)
-    ax.set_xlabel("path state")
-    ax.set_ylabel("capacity margin mu")
-    ax.legend(fontsize=8)
-    _save(fig, FsPath(target))
-    plt.close(fig)

@@ -75,7 +75,7 @@ def configuration_from_args(args) -> tuple:
 
 def run(args) -> int:
     from planner.statics.snapshot import statics_at
-    from planner.tda import tension_distribution
+    from planner.tensions import tension_distribution
 
     robot, config, payload, wrench = configuration_from_args(args)
     with_bases = not args.cdpr

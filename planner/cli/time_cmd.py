@@ -83,7 +83,7 @@ def resolve_scenario(path, explicit: str | None, source: str):
 
 def run(args) -> int:
     from planner.planning.path import load_path
-    from planner.timing import time_and_export
+    from planner.pipeline import time_and_export
 
     if not FsPath(args.path).exists():
         raise InputError(args.path, "", "file not found")

@@ -27,7 +27,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from planner.verify import VerifyOptions, verify_file
+    from planner.verification import VerifyOptions, verify_file
 
     if not 1 <= args.substeps <= 100:
         raise InputError("--substeps", "", f"must be an integer from 1 to 100, got {args.substeps}")

@@ -62,29 +62,6 @@ def free_space(scenario: Scenario, base_radius: float, margin: float = 0.0, abov
     return floor.difference(unary_union([inflated(o, base_radius, c, margin) for o in obstacles]))
 
 
-def draw_floor_plan(ax, scenario: Scenario, base_radius: float | None = None) -> None:
-    """Draw the floor bounds, the obstacles and, with ``base_radius``, their inflated
-    regions on a matplotlib axis (x, y in metres)."""
-    from matplotlib.patches import Polygon as Patch
-
-    (x0, y0), (x1, y1) = scenario.floor
-    ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], ls="--", color="0.5", lw=1)
-    for o in scenario.obstacles:
-        if base_radius is not None:
-            for ring in _rings(inflated(o, base_radius, scenario.planning.clearance)):
-                ax.add_patch(Patch(ring, closed=True, color="0.85", zorder=1))
-        ring = list(footprint(o).exterior.coords)
-        ax.add_patch(Patch(ring, closed=True, color="0.55", alpha=0.9, zorder=2))
-        c = footprint(o).centroid
-        ax.annotate(o.name, (c.x, c.y), fontsize=7, ha="center", va="center", zorder=3)
-    ax.set_aspect("equal", adjustable="datalim")
-
-
-def _rings(geom: BaseGeometry):
-    geoms = getattr(geom, "geoms", [geom])
-    return [list(g.exterior.coords) for g in geoms if not g.is_empty]
-
-
 def floor_route(free: BaseGeometry, a, b, cell: float = 0.1) -> np.ndarray | None:
     """A short polyline (k, 2) [m] from ``a`` to ``b`` (2,) that stays within ``free`` (a
     shapely region, e.g. :func:`free_space`), or None when they are not connected there.

@@ -10,12 +10,12 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError, field_validator
 
 from planner.errors import InputError
-from planner.model.loader import Finite, _first_error, load_robot, read_toml, shipped_file
+from planner.model.loader import Finite, first_error, load_robot, read_toml, shipped_file
 from planner.model.robot import frozen_array
 from planner.jobs.model import Job, PlannerSettings, Task, TimingSettings
 from planner.scenario import load_scenario
 from planner.shipped import JOBS_DIR, display_path
-from planner.timing.pipeline import MAX_DURATION, MAX_RATE, MIN_RATE
+from planner.timing.rates import MAX_DURATION, MAX_RATE, MIN_RATE
 
 Positive = Annotated[Finite, Field(gt=0)]
 NonNegative = Annotated[Finite, Field(ge=0)]
@@ -87,7 +87,7 @@ def job_from_dict(raw: dict, source: str = "<memory>", base_dir: Path | None = N
     try:
         spec = JobSpec.model_validate(raw)
     except ValidationError as err:
-        fld, msg = _first_error(err, raw)
+        fld, msg = first_error(err, raw)
         raise InputError(source, fld, msg) from None
     from planner.planning.multi_segment import check_planner_name
 

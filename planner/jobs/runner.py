@@ -89,7 +89,7 @@ def task_scenario(scenario: Scenario, task: Task, start, carried: float) -> Scen
 def time_and_export(scenario: Scenario, path, method: str, out_dir: FsPath, rate: float, duration, dynamic: bool) -> dict:
     """The timing stage (:func:`planner.timing.time_and_export`: time-parametrize, verify,
     export only what verifies); returns ``{"ok", "reason", "duration", "files", ...}``."""
-    from planner.timing import time_and_export as run
+    from planner.pipeline import time_and_export as run
 
     rep = run(scenario, path, method, out_dir, rate=rate, duration=duration, dynamic=dynamic)
     files = list(rep.files.values()) if isinstance(rep.files, dict) else list(rep.files)

@@ -15,7 +15,7 @@ import math
 import numpy as np
 from scipy.spatial import HalfspaceIntersection, QhullError
 
-from planner.tda.polytope import unique_points
+from planner.tensions.polytope import unique_points
 
 RANK_TOL = 1e-10
 #: refuse to enumerate more generator subsets than this (use an LP membership test instead)

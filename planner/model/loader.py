@@ -208,7 +208,7 @@ def _field_path(loc: tuple, raw: dict) -> str:
     return out
 
 
-def _first_error(err: ValidationError, raw: dict) -> tuple[str, str]:
+def first_error(err: ValidationError, raw: dict) -> tuple[str, str]:
     e = err.errors()[0]
     msg = e["msg"]
     if msg.startswith("Value error, "):
@@ -229,7 +229,7 @@ def robot_from_dict(raw: dict, source: str = "<memory>") -> Robot:
     try:
         spec = RobotSpec.model_validate(raw)
     except ValidationError as err:
-        fld, msg = _first_error(err, raw)
+        fld, msg = first_error(err, raw)
         raise InputError(source, fld, msg) from None
 
     base_names = [b.name for b in spec.bases]

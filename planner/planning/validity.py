@@ -39,7 +39,7 @@ from planner.statics.frames import platform_frame
 from planner.tolerance import REFINE_SLOPE, RESOLUTION
 from planner.statics.geometry import cable_geometry, cable_geometry_of
 from planner.wrench.capacity_margin import binding_names, required_wrench_set
-from planner.wrench.fast_margin import _zono_single, evaluator
+from planner.wrench.fast_margin import zono_single, evaluator
 
 #: largest point displacement between samples along an edge when the clearance is zero [m]
 MIN_STEP = 0.01
@@ -67,7 +67,7 @@ def classify_config(pose, bases, model_code, cable_base, exit_local, anchor_loca
             return CABLE_LENGTH, mu
     if zono:
         e = np.empty(wrench_rows.shape[0])
-        mu, _, _ = _zono_single(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subsets, pose,
+        mu, _, _ = zono_single(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subsets, pose,
                                 bases, rws, facets_only, e)
         if mu < margin_min:
             return MARGIN, mu

@@ -6,7 +6,7 @@ capacity margin f_2) is solved over a grid of segment times, with the best sched
 pair from a dynamic programme over rho_2. Modules: :mod:`task` (the problem and its path),
 :mod:`cells` (per-point constraints, batched), :mod:`schedule` (the DP), :mod:`study` (the
 time grid and the Pareto set), :mod:`pareto`, :mod:`verify` (independent checks),
-:mod:`maps` (efficiency maps), :mod:`figures`, :mod:`report`.
+:mod:`maps` (efficiency maps), :mod:`planner.viz.redundancy` (figures), :mod:`report`.
 """
 
 from planner.redundancy.maps import EfficiencyMap, efficiency_map

@@ -131,7 +131,7 @@ def run_study(task: RedundancyTask, t1_values, t2_values, out: str | Path, count
                  "reasons": {int(k): v for k, v in REASONS.items()}}
     write_text_atomic(out / "time_sets.json", json.dumps(grid_json))
     if figures:
-        from planner.redundancy.figures import plot_efficiency_map, plot_front, plot_time_sets
+        from planner.viz.redundancy import plot_efficiency_map, plot_front, plot_time_sets
 
         plot_time_sets(res, chosen, out / "fig6_3a_time_sets.png")
         plot_front(res, chosen, out / "fig6_3b_pareto_front.png")

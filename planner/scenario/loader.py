@@ -11,7 +11,7 @@ from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError, fiel
 
 from planner.errors import InputError
 from planner.model.config import Configuration
-from planner.model.loader import Finite, Vec2, Vec3, _first_error, load_robot, read_toml, shipped_file
+from planner.model.loader import Finite, Vec2, Vec3, first_error, load_robot, read_toml, shipped_file
 from planner.model.robot import frozen_array
 from planner.scenario.model import Box, Cylinder, PlanningSettings, Scenario, TranscriptionSettings, Waypoint
 from planner.shipped import SCENARIOS_DIR, display_path
@@ -130,7 +130,7 @@ def scenario_from_dict(raw: dict, source: str = "<memory>", base_dir: Path | Non
     try:
         spec = ScenarioSpec.model_validate(raw)
     except ValidationError as err:
-        fld, msg = _first_error(err, raw)
+        fld, msg = first_error(err, raw)
         raise InputError(source, fld, msg) from None
     robot_path = Path(spec.robot)
     if base_dir is not None and not robot_path.is_absolute() and (base_dir / robot_path).exists():
@@ -239,7 +239,7 @@ def with_overrides(scenario: Scenario, source: str, planning: dict | None = None
         try:
             p = PlanningSpec.model_validate(raw)
         except ValidationError as err:
-            fld, msg = _first_error(err, raw)
+            fld, msg = first_error(err, raw)
             raise InputError(source, f"planning.{fld}", msg) from None
         out = replace(out, planning=_planning(p))
     if transcription:
@@ -249,7 +249,7 @@ def with_overrides(scenario: Scenario, source: str, planning: dict | None = None
         try:
             t = TranscriptionSpec.model_validate(raw)
         except ValidationError as err:
-            fld, msg = _first_error(err, raw)
+            fld, msg = first_error(err, raw)
             raise InputError(source, f"transcription.{fld}", msg) from None
         out = replace(out, transcription=_transcription(t, len(scenario.waypoints), source))
     return out

@@ -22,7 +22,8 @@ from planner.model.loader import load_robot
 from planner.model.variants import robot_variant
 from planner.model.robot import Robot
 from planner.statics.snapshot import statics_at
-from planner.tda import tension_distribution
+from planner.tensions import tension_distribution
+from planner.viz.tda_study import plot_case
 
 
 @dataclass(frozen=True)
@@ -152,48 +153,6 @@ def thesis_cases() -> list[TrajectoryCase]:
 
     cases.append(TrajectoryCase("mopick_circle", "MoPICK: 10 s circle", mopick, mp_bases, circle, 10.0))
     return cases
-
-
-def plot_case(res: CaseResult, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    r = res.case.robot
-    fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex=True)
-    titles = {"cdpr": "cable limits only (classical CDPR)", "mcdpr": "MCDPR: limits + tipping + sliding"}
-    for col, kind in enumerate(("cdpr", "mcdpr")):
-        ax = axes[0, col]
-        for i, c in enumerate(r.cables):
-            ax.plot(res.time, res.tensions[kind][:, i], label=c.name, lw=1.2)
-        lo, hi = r.cables[0].tension
-        ax.axhline(lo, color="k", ls=":", lw=0.8)
-        ax.axhline(hi, color="k", ls=":", lw=0.8)
-        ax.set_title(f"tensions, {titles[kind]}", fontsize=10)
-        ax.set_ylabel("tension [N]")
-        ax.legend(fontsize=7, ncol=4, loc="best")
-        ax = axes[1, col]
-        ax.axhspan(0, 1, color="tab:green", alpha=0.08)
-        for j, b in enumerate(r.bases):
-            for a, (axis, ls) in enumerate((("x", "-"), ("y", "--"))):
-                ax.plot(res.time, res.zmp[kind][:, j, a], ls=ls, lw=1.1, label=f"{b.name} {axis}",
-                        color=f"C{j}")
-        ax.axhline(0, color="k", lw=0.8)
-        ax.axhline(1, color="k", lw=0.8)
-        ax.set_ylabel("normalised ZMP")
-        ax.set_xlabel("time [s]")
-        ax.set_title(f"normalised ZMP (tips outside [0, 1]), {titles[kind]}", fontsize=10)
-        ax.legend(fontsize=7, ncol=4, loc="best")
-        for e in res.case.events:
-            for row in (0, 1):
-                axes[row, col].axvline(e, color="grey", lw=0.8, ls="-.")
-    fig.suptitle(res.case.title)
-    fig.tight_layout()
-    tmp = path.with_suffix(".tmp.png")
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    tmp.replace(path)
 
 
 def run_study(out_dir: str | Path = "results/tda_study", samples: int = 1001,

@@ -10,11 +10,14 @@ Modules, one job each:
 * :mod:`.trajectory` - timed pieces and their evaluation; :mod:`.scaling` - uniform slow-down;
 * :mod:`.cubic`, :mod:`.toppra_param`, :mod:`.ruckig_param` - the three parametrizations;
 * :mod:`.report` - duration and the largest velocity/acceleration/jerk against the limits;
-* :mod:`.samples` - samples at a rate with TDA tensions and margins;
-* :mod:`.pipeline` - :func:`time_and_export` (timing, verification, export).
+* :mod:`.samples` - samples at a rate with TDA tensions and margins; :mod:`.rates` - the
+  export rates and durations accepted;
+* :mod:`.parametrize` - :func:`time_path` (any of the three methods in one call).
+
+Sampling, verification and export are composed above this package, in :mod:`planner.pipeline`.
 """
 
 from planner.timing.limits import JointLimits, default_limits
-from planner.timing.pipeline import METHODS, ExportReport, time_and_export, time_path
+from planner.timing.parametrize import METHODS, time_path
 
-__all__ = ["JointLimits", "default_limits", "METHODS", "ExportReport", "time_and_export", "time_path"]
+__all__ = ["JointLimits", "default_limits", "METHODS", "time_path"]

@@ -11,7 +11,7 @@ the cables supply (world frame, moments about the platform origin, as
 
 which for zero rates is exactly the static wrench. :func:`inertial_wrench6` is the part
 that vanishes at rest; passed negated as ``external`` to
-:func:`planner.tda.tension_distribution` it adds the inertial term to the weight.
+:func:`planner.tensions.tension_distribution` it adds the inertial term to the weight.
 """
 
 from __future__ import annotations

@@ -24,7 +24,7 @@ Built from a planner's path (its states, straight edges between them) in four st
    differs from the current yaw. Other diff-drive bases keep the planned yaw (a sideways motion is
    then reported by the verifier as non-holonomic).
 4. **Validation.** Every piece is checked every ``FINE`` (:data:`planner.tolerance.RESOLUTION`,
-   5 mm) of s with the project's kernels (:class:`planner.verify.config_checks.ConfigChecks`:
+   5 mm) of s with the project's kernels (:class:`planner.checks.configs.ConfigChecks`:
    cable lengths, capacity margin >= margin_min for the segment's payload with the fast
    evaluator, collisions with the real obstacles and d_min through
    :class:`planner.collision.world.CollisionWorld`). Where the smooth curve fails, the run
@@ -354,7 +354,7 @@ def build_geometric_path(scenario: Scenario, path: Path, step: float = STEP, val
     payloads = scenario.payloads()
     aligned = aligned_bases(robot) if align_heading else ()
     splits = sorted(set(stop_indices(scenario, seg)) | set(heading_splits(robot, X, aligned, corner_angle)))
-    from planner.verify.config_checks import ConfigChecks
+    from planner.checks.configs import ConfigChecks
 
     checks = ConfigChecks(scenario) if validate else None
     exact: set[int] = set()  # edges a -> a + 1 driven as the planners check them (turn, drive, turn)
@@ -470,8 +470,8 @@ def _pieces_for(robot, scenario, X, seg, splits, step, aligned, payloads, exact=
 def validate_piece(scenario: Scenario, piece: Piece, checks=None, fine: float = FINE):
     """Parameter s [m] of the first failure of a piece, None when it passes: cable lengths,
     capacity margin >= margin_min for the piece's payload and collisions with the real
-    obstacles (:class:`planner.verify.config_checks.ConfigChecks`), every ``fine`` m."""
-    from planner.verify.config_checks import ConfigChecks
+    obstacles (:class:`planner.checks.configs.ConfigChecks`), every ``fine`` m."""
+    from planner.checks.configs import ConfigChecks
 
     checks = ConfigChecks(scenario) if checks is None else checks
     n = len(scenario.robot.platform.model.pose_coords)

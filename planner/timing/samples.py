@@ -3,7 +3,7 @@ configurations and rates, cable lengths, speeds and tensions, base wheel speeds,
 angles and the capacity margin.
 
 Tensions come from the project's tension distribution (the batched compiled TDA,
-:meth:`planner.tda.evaluator.TdaEvaluator.batch`, base conditions included) at each sample, for the wrench the cables must supply there: the weight of platform and payload of
+:meth:`planner.tensions.evaluator.TdaEvaluator.batch`, base conditions included) at each sample, for the wrench the cables must supply there: the weight of platform and payload of
 the sample's segment plus the inertial term of the platform's acceleration
 (:func:`planner.timing.dynamics.required_wrenches`); NaN where no tensions exist (the
 sample is then reported by the verifier). The margin is the capacity margin of the
@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.scenario.model import Scenario
-from planner.tda.evaluator import tda_evaluator
+from planner.tensions.evaluator import tda_evaluator
 from planner.timing.dynamics import required_wrenches, static_wrench6
 from planner.timing.joint_space import base_kinematics, cable_kinematics, unpack, winch_angles
 from planner.timing.trajectory import Trajectory

@@ -62,6 +62,31 @@ def margin_from_facets(facets: WrenchFacets, rws: np.ndarray):
     return float(vals[k, x]), int(k), int(x)
 
 
+def required_wrench_sets(robot: Robot, poses: np.ndarray, bases: np.ndarray, payload=0.0,
+                         half_widths: np.ndarray | None = None) -> np.ndarray:
+    """RWS vertices (K, q, n) of K configurations (``poses`` (K, n_pose), ``bases`` (K, p, 3)),
+    ``payload`` [kg] scalar or (K,): :func:`required_wrench_set` at each, computed once per
+    payload when the platform's centre of mass is its origin (the set then does not depend
+    on the pose)."""
+    P = np.asarray(poses, dtype=float)
+    B = np.asarray(bases, dtype=float)
+    payload = np.broadcast_to(np.asarray(payload, dtype=float), (len(P),))
+    out = None
+    cache: dict[float, np.ndarray] = {}
+    constant = not np.any(robot.platform.com)
+    for k in range(len(P)):
+        key = float(payload[k])
+        if constant and key in cache:
+            v = cache[key]
+        else:
+            v = required_wrench_set(robot, Configuration(P[k], B[k]), key, half_widths)
+            cache[key] = v
+        if out is None:
+            out = np.empty((len(P),) + v.shape)
+        out[k] = v
+    return out if out is not None else np.zeros((0, 1, robot.n))
+
+
 def capacity_margin(robot: Robot, config: Configuration, rws: np.ndarray | None = None,
                     payload: float = 0.0, statics: Statics | None = None,
                     method: str = "hsm") -> CapacityMargin:

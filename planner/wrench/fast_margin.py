@@ -23,8 +23,8 @@ Two compiled paths, chosen once per robot:
   against :func:`planner.statics.snapshot.statics_kernel` to round-off.
 * **general** (bases with several cables: FASTKIT, the planar and spatial 8-cable robots):
   per configuration :func:`~planner.statics.snapshot.statics_kernel` gives ``W``, ``G``,
-  ``h``; the vertices of each ``T_j`` come from :func:`~planner.tda.interval.feasible_interval`
-  (one cable), :func:`~planner.tda.polygon.clip_polygon` (two cables) or, for more cables,
+  ``h``; the vertices of each ``T_j`` come from :func:`~planner.tensions.interval.feasible_interval`
+  (one cable), :func:`~planner.tensions.polygon.clip_polygon` (two cables) or, for more cables,
   the corners of the cable-limit box when no base row reaches it and otherwise an
   enumeration of row subsets (base rows that cannot reach the box dropped first); the
   candidate normals are the null vectors of ``[W_F^T, -A_{C,F}^T]`` over the choices of
@@ -72,8 +72,8 @@ from numba import njit, prange
 
 from planner.model.robot import Robot
 from planner.statics.snapshot import statics_kernel
-from planner.tda.interval import feasible_interval
-from planner.tda.polygon import clip_polygon
+from planner.tensions.interval import feasible_interval
+from planner.tensions.polygon import clip_polygon
 
 #: an AWS whose width along a candidate normal is below this (relative) is flat: mu = -inf,
 #: as the reference HSM and the V-representation give
@@ -543,7 +543,7 @@ def _zono_scratch(n, m, S):
 
 
 @njit(cache=True)
-def _zono_single(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subsets, pose,
+def zono_single(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subsets, pose,
                  bases, rws, facets_only, e_out):
     """One configuration: pose (n_pose,), bases (p, 3), rws (q, n), normal out (n,)."""
     n = wrench_rows.shape[0]
@@ -1271,7 +1271,7 @@ class MarginEvaluator:
         pose, bases, rws = self._check(pose, bases, rws)
         e = np.empty(self.n)
         if self.zonotope:
-            mu, _, _ = _zono_single(*self._zargs, pose, bases, rws, self.facets_only, e)
+            mu, _, _ = zono_single(*self._zargs, pose, bases, rws, self.facets_only, e)
         else:
             mu, _, _ = _general_eval(self._ra, self.with_bases, *self._gargs, pose, bases, rws,
                                      self.facets_only, e)
@@ -1283,7 +1283,7 @@ class MarginEvaluator:
         pose, bases, rws = self._check(pose, bases, rws)
         e = np.empty(self.n)
         if self.zonotope:
-            mu, _, x = _zono_single(*self._zargs, pose, bases, rws, self.facets_only, e)
+            mu, _, x = zono_single(*self._zargs, pose, bases, rws, self.facets_only, e)
         else:
             mu, _, x = _general_eval(self._ra, self.with_bases, *self._gargs, pose, bases, rws,
                                      self.facets_only, e)

@@ -17,9 +17,9 @@ import numpy as np
 
 from planner.model.robot import Robot
 from planner.statics.snapshot import Statics
-from planner.tda.interval import feasible_interval
-from planner.tda.polygon import clip_polygon
-from planner.tda.polytope import chebyshev_centre, polytope_centroid, unique_points
+from planner.tensions.interval import feasible_interval
+from planner.tensions.polygon import clip_polygon
+from planner.tensions.polytope import chebyshev_centre, polytope_centroid, unique_points
 
 
 @dataclass(frozen=True, eq=False)

@@ -5,7 +5,6 @@ sliding shown apart from the classical CDPR's wrench-feasible region."""
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Callable
 
 import numpy as np
@@ -122,39 +121,3 @@ def workspace_map(robot: Robot, bases, template, grid: list[tuple[str, np.ndarra
     mu, mu_c = margins(robot, poses, cfg.bases, payload, half_widths)
     return WorkspaceMap(robot, cfg.bases, cfg.platform, (n0, n1), (v0, v1),
                         mu.reshape(G0.shape), mu_c.reshape(G0.shape))
-
-
-def plot_workspace(ws: WorkspaceMap, path: str | Path, title: str | None = None) -> None:
-    """Colour map of mu where the MCDPR is wrench-feasible, grey where only the classical
-    CDPR is (lost to tipping or sliding), white where neither; bases drawn when the axes are
-    floor coordinates."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.colors import ListedColormap
-
-    v0, v1 = ws.values
-    fig, ax = plt.subplots(figsize=(7, 5.6))
-    lost = np.where(ws.lost_to_bases, 1.0, np.nan)
-    ax.pcolormesh(v0, v1, lost, cmap=ListedColormap(["0.7"]), shading="auto")
-    feas = np.where(ws.feasible, ws.margin, np.nan)
-    pc = ax.pcolormesh(v0, v1, feas, cmap="viridis", shading="auto")
-    fig.colorbar(pc, ax=ax, label="capacity margin mu (MCDPR)")
-    if set(ws.axes) <= {"x", "y"} and ws.axes[0] == "x":
-        ax.plot(ws.bases[:, 0], ws.bases[:, 1], "rs", ms=8, label="bases")
-        ax.legend(loc="upper right", fontsize=8)
-    ax.set_xlabel(f"{ws.axes[0]} [m]" if ws.axes[0] in "xyz" else ws.axes[0])
-    ax.set_ylabel(f"{ws.axes[1]} [m]" if ws.axes[1] in "xyz" else ws.axes[1])
-    n_f, n_l = int(ws.feasible.sum()), int(ws.lost_to_bases.sum())
-    ax.set_title(title or f"{ws.robot.name}: wrench-feasible workspace\n"
-                 f"coloured: MCDPR feasible ({n_f} points); grey: lost to tipping/sliding ({n_l} points)",
-                 fontsize=10)
-    ax.set_aspect("equal", adjustable="box")
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.stem + ".tmp" + path.suffix)
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    tmp.replace(path)

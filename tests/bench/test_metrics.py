@@ -97,14 +97,14 @@ def test_timing_hook_with_planner_timing(planar):
 
 def test_timing_hook_failures(planar, monkeypatch):
     """A path that cannot be timed is a result with its reason, not an exception."""
-    import planner.timing.pipeline as pipeline
+    import planner.pipeline.timed as timed
 
     sc, path = planar
 
     def boom(*args, **kwargs):
         raise RuntimeError("infeasible")
 
-    monkeypatch.setattr(pipeline, "time_path", boom)
+    monkeypatch.setattr(timed, "time_path", boom)
     r = timed_trajectory(sc, path, "cubic")
     assert r.duration is None and r.verified is None and not r.ok
     assert r.failure == "timing failed: RuntimeError: infeasible" and r.problem == "RuntimeError: infeasible"

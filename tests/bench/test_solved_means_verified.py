@@ -23,13 +23,13 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "timing"))
 from timing_cases import rrt_path, scenario  # noqa: E402
 
-import planner.timing.pipeline as pipeline  # noqa: E402
-import planner.verify.checker as checker  # noqa: E402
+import planner.timing.parametrize as parametrize  # noqa: E402
+import planner.verification.checker as checker  # noqa: E402
 from planner.bench import BenchRequest, LocalExecutor, run_benchmark  # noqa: E402
 from planner.bench.summary import success  # noqa: E402
 from planner.scenario.loader import with_overrides  # noqa: E402
-from planner.timing.pipeline import time_and_export, time_and_verify  # noqa: E402
-from planner.verify import Violation, verify_file  # noqa: E402
+from planner.pipeline import time_and_export, time_and_verify  # noqa: E402
+from planner.verification import Violation, verify_file  # noqa: E402
 
 REQUEST = dict(scenarios=["planar_2base"], planners=["RRTConnect"], runs=2, times=[0.5], seed=3)
 
@@ -127,7 +127,7 @@ def test_run_whose_path_cannot_be_timed_is_unsolved(monkeypatch, tmp_path):
     def cannot_time(*args, **kwargs):
         raise RuntimeError("no smooth piece through state 3")
 
-    monkeypatch.setattr(pipeline, "build_geometric_path", cannot_time)
+    monkeypatch.setattr(parametrize, "build_geometric_path", cannot_time)
     out = tmp_path / "untimed"
     res = run_benchmark(BenchRequest(**{**REQUEST, "runs": 1}), out, LocalExecutor(1), progress=False)
     (r,) = res.records

@@ -19,7 +19,7 @@ import planner
 from planner.cli.main import main
 from planner.model.config import Configuration
 from planner.statics.snapshot import statics_at
-from planner.tda import tension_distribution
+from planner.tensions import tension_distribution
 from planner.wrench import capacity_margin, required_wrench_set
 from planner.wrench.workspace import parse_grid, workspace_map
 

@@ -199,7 +199,7 @@ def test_too_many_samples_and_a_future_file_version(capsys, planned, tmp_path):
     from planner.planning.path import load_path
     from planner.scenario import load_scenario
     from planner.errors import InputError
-    from planner.timing import time_and_export
+    from planner.pipeline import time_and_export
 
     d, sc_file, path = planned
     p = load_path(path)

@@ -13,7 +13,7 @@ from planner.planning.multi_segment import plan_scenario
 from planner.planning.validity import ValidityChecker, bases_keep_apart
 from planner.rooms import RoomRequest, generate_rooms
 from planner.scenario import load_scenario
-from planner.timing.pipeline import time_and_export
+from planner.pipeline import time_and_export
 
 
 @pytest.fixture(scope="module")

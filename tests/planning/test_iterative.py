@@ -219,7 +219,7 @@ def test_via_points_rescue_a_stalled_greedy_search(stalling_room):
     """Departure (via points): where the thesis' algorithm (sampled_layouts=0,
     via_spacing=0) fails, thesis segments to via points on the way reach the way-point
     with a path that the checks and the toppra timing + verification accept."""
-    from planner.timing.pipeline import time_and_verify
+    from planner.pipeline import time_and_verify
 
     sc = stalling_room
     thesis = plan_iterative(sc, binding=False, sampled_layouts=0, via_spacing=0)

@@ -55,7 +55,7 @@ def test_wheel_installs_and_runs_outside_the_checkout(tmp_path):
     plan = run([mcdpr, "plan", "mopick_experiment", "--time", "5", "--seed", "1", "--out", out], cwd=elsewhere, env=env)
     # cold for the planning kernels: the margin kernel compiled by the helper process, loaded here
     # and its second stage, the edge checks' kernel
-    assert "in a second process" in plan.stderr and "_zono_single" not in plan.stderr, plan.stderr
+    assert "in a second process" in plan.stderr and "zono_single" not in plan.stderr, plan.stderr
     assert "classify_configs" not in plan.stderr and "classify_vector" in plan.stderr, plan.stderr
     path = json.loads((out / "path.json").read_text())
     assert path["status"] == "exact", path.get("reason")

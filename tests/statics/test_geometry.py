@@ -14,7 +14,7 @@ from planner.model.loader import robot_from_dict
 from planner.statics.frames import base_point, platform_frame, rotation_rpy
 from planner.statics.required_wrench import static_wrench
 from planner.statics.snapshot import statics_at
-from planner.tda.distribute import required_wrench
+from planner.tensions.distribute import required_wrench
 
 from conftest import (MODELS, WRENCH_ROWS, examples, make_case, planar3_r5_cases,
                       platform_position, platform_rotation, reference_geometry,

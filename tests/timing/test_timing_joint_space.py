@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from conftest import MODELS, examples, make_case, reference_geometry
 from planner.errors import InputError
 from planner.model.config import Configuration
-from planner.tda.distribute import required_wrench
+from planner.tensions.distribute import required_wrench
 from planner.timing.dynamics import inertial_wrench6, required_wrenches
 from planner.timing.joint_space import base_kinematics, cable_kinematics, joint_names, joint_vector, pack, winch_angles
 from planner.timing.limits import JointLimits, default_limits

@@ -45,7 +45,7 @@ def path_file(name: str = "mopick_test") -> Path:
 @functools.lru_cache(maxsize=None)
 def exported(method: str, name: str = "mopick_test"):
     """ExportReport of time_and_export for ``method`` (files under a temporary directory)."""
-    from planner.timing import time_and_export
+    from planner.pipeline import time_and_export
 
     return time_and_export(scenario(name), rrt_path(name), method, _TMP / name / method)
 

@@ -379,7 +379,7 @@ def test_pinned_cable_on_a_two_cable_base():
     """planar_2base_4cable at its nominal configuration with cable c11 pinned at 40.1 N:
     the TDA is feasible, so the AWS is not empty and both margins are finite."""
     from planner.model.loader import read_toml, resolve_robot_path
-    from planner.tda import tension_distribution
+    from planner.tensions import tension_distribution
 
     raw = copy.deepcopy(read_toml(resolve_robot_path("planar_2base_4cable")))
     raw["cables"][0]["tension"] = [40.1, 40.1]

@@ -11,8 +11,8 @@ import planner
 from planner.errors import InputError
 from planner.model.config import Configuration
 from planner.wrench import capacity_margin, required_wrench_set
-from planner.wrench.workspace import (WorkspaceMap, parse_grid, plot_workspace, reference_margins,
-                                      workspace_map)
+from planner.viz.workspace import plot_workspace
+from planner.wrench.workspace import WorkspaceMap, parse_grid, reference_margins, workspace_map
 
 MOPICK_BASES = [[1.5, 1.5, 0.0], [-1.5, 1.5, 0.0], [-1.5, -1.5, 0.0], [1.5, -1.5, 0.0]]
 PLANAR2_BASES = [[0.0, 0.0, 0.0], [6.0, 0.0, np.pi]]

@@ -1,8 +1,0 @@
-"""Export of timed trajectories: CSV, JSON and ROS ``trajectory_msgs/JointTrajectory`` YAML
-(:mod:`.writers`, column layout in :mod:`.table`), read back by :mod:`.reader`; figures in
-:mod:`.figures`; all files written atomically (:mod:`planner.atomic`)."""
-
-from planner.export.reader import ExportedTrajectory, load_trajectory
-from planner.export.writers import csv_text, json_text, ros_yaml_text, write_all
-
-__all__ = ["ExportedTrajectory", "load_trajectory", "csv_text", "json_text", "ros_yaml_text", "write_all"]
