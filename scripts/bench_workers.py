@@ -97,7 +97,7 @@ def main(argv=None) -> int:
 
     from planner.bench import BenchRequest, LocalExecutor, comparable
     from planner.bench.environment import environment
-    from planner.bench.record import write_atomic
+    from planner.atomic import write_text_atomic as write_atomic
 
     from planner.bench.environment import load_average
 

@@ -1,9 +1,10 @@
 """The record of one finished run (a flat JSON object) and its storage: one file per run,
 ``OUT/runs/<run id>.json``, written atomically (temporary file, then ``os.replace``), so
-an interrupted benchmark keeps every finished run and never a half-written one.
+an interrupted benchmark keeps every finished run and never a half-written one
+(:func:`planner.atomic.write_text_atomic`).
 
-Record fields: ``id``, ``scenario`` (key), ``scenario_name``, ``scenario_ref``,
-``scenario_sha256``, ``planner``, ``seed``, ``time_budget`` [s], ``objective``;
+Record fields (docs/bench.md, "Run records"): ``format`` (``mcdpr-bench-run``),
+``version``, ``id``, ``scenario`` (key), ``scenario_name``, ``scenario_ref``, ``scenario_sha256``, ``planner``, ``seed``, ``time_budget`` [s], ``objective``;
 ``status`` (``exact``, ``failed``, ``unsupported``: the planner cannot run on this
 scenario, ``error``: it raised), ``planner_solved`` (the planner returned an exact path),
 ``verified`` (the path's re-check passed; None when unsolved), ``verify_problem``;
@@ -32,8 +33,10 @@ resident memory growth over the planning call).
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
+
+from planner.atomic import write_text_atomic
+from planner.formats import BENCH_RUN
 
 #: fields that depend on the machine's speed or on where the run ran; every other field is
 #: a function of the run's spec for deterministic planners (RRTConnect, RRT, KPIECE1, ...)
@@ -50,34 +53,32 @@ def runs_dir(out: Path) -> Path:
     return Path(out) / "runs"
 
 
-def write_atomic(path: Path, text: str) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    with open(tmp, "w", encoding="utf-8") as f:
-        f.write(text)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-    return path
-
-
 def save_record(out: Path, record: dict) -> Path:
-    return write_atomic(runs_dir(out) / f"{record['id']}.json", json.dumps(record, indent=1, sort_keys=True))
+    """Store ``record`` as ``OUT/runs/<id>.json`` (with ``format`` ``mcdpr-bench-run`` and ``version``)."""
+    doc = {**BENCH_RUN.stamp(), **{k: v for k, v in record.items() if k not in ("format", "version")}}
+    return write_text_atomic(runs_dir(out) / f"{record['id']}.json", json.dumps(doc, indent=1, sort_keys=True))
 
 
 def load_records(out: Path) -> dict[str, dict]:
-    """Every stored record of ``out`` by run id (unreadable files, e.g. from an older
-    format, are skipped: their runs are done again)."""
+    """Every stored record of ``out`` by run id. Unreadable files (a half-written file that
+    is not ours, or one whose ``id`` is not its name) are skipped: their runs are done again.
+    Records without a format field (older versions) are read as version 1; a record of
+    another format or a newer version raises an :class:`InputError` (rather than being run
+    again over it)."""
     d = runs_dir(out)
     found: dict[str, dict] = {}
     if not d.is_dir():
         return found
     for f in sorted(d.glob("*.json")):
+        if f.name.startswith("."):  # a temporary file of planner.atomic
+            continue
         try:
             rec = json.loads(f.read_text(encoding="utf-8"))
         except (OSError, ValueError):
             continue
-        if isinstance(rec, dict) and rec.get("id") == f.stem:
+        if not isinstance(rec, dict):
+            continue
+        BENCH_RUN.check(rec, str(f), legacy=True)
+        if rec.get("id") == f.stem:
             found[f.stem] = rec
     return found

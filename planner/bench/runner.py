@@ -24,8 +24,11 @@ from planner.bench import environment as envmod
 from planner.bench.execute import execute_run
 from planner.bench.ompl_log import Experiment, log_text
 from planner.bench.progress import Progress
-from planner.bench.record import load_records, save_record, write_atomic
+from planner.atomic import write_text_atomic as write_atomic
+from planner.bench.record import load_records, save_record
 from planner.bench.spec import BenchRequest, RunSpec, fmt_time, is_ompl
+from planner.errors import InputError
+from planner.formats import BENCH_ENVIRONMENT, BENCH_MANIFEST
 
 
 @dataclass
@@ -135,25 +138,35 @@ def _workers_option(executor) -> str:
 
 
 def _read_manifest(out: Path) -> dict:
+    """OUT/bench.json as a previous start left it (format ``mcdpr-bench``, or an older
+    version's without a format field), or a new one when there is none; a bench.json of
+    another format, of a newer version, or not JSON raises an :class:`InputError` (it is not
+    replaced)."""
+    f = out / "bench.json"
+    if not f.exists():
+        return {"invocations": []}
     try:
-        m = json.loads((out / "bench.json").read_text(encoding="utf-8"))
-        if isinstance(m, dict) and isinstance(m.get("invocations"), list):
-            return m
-    except (OSError, ValueError):
-        pass
-    return {"invocations": []}
+        m = json.loads(f.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise InputError(str(f), "", f"not a benchmark manifest ({exc.__class__.__name__}: {exc}); choose another "
+                         "--out") from None
+    BENCH_MANIFEST.check(m, str(f), legacy=True)
+    if not isinstance(m.get("invocations"), list):
+        raise InputError(str(f), "invocations", "not a benchmark manifest (no list of invocations); choose another "
+                         "--out")
+    return m
 
 
 def _write_manifest(out: Path, manifest: dict, request: BenchRequest, total: int, done: int, command: str) -> None:
     """OUT/bench.json: the request, seeds, counts, the command, and every invocation (start,
     end, runs executed, environment: package versions, CPU, load)."""
     manifest.update({
-        "request": request.to_dict(), "seeds": request.seeds, "runs_total": total, "runs_done": done,
+        **BENCH_MANIFEST.stamp(), "request": request.to_dict(), "seeds": request.seeds, "runs_total": total, "runs_done": done,
         "command": command,
         "time_budget_meaning": "OMPL planners: time limit per segment [s]; iterative, transcription, hybrid: "
                                "their time limit [s]",
     })
-    order = ["request", "seeds", "runs_total", "runs_done", "command", "time_budget_meaning", "invocations"]
+    order = ["format", "version", "request", "seeds", "runs_total", "runs_done", "command", "time_budget_meaning", "invocations"]
     write_atomic(out / "bench.json", json.dumps({k: manifest[k] for k in order}, indent=1))
 
 
@@ -219,6 +232,13 @@ def experiment_properties(sc, budget: float) -> dict[str, tuple[str, object]]:
             "time_budget": ("REAL", float(budget))}
 
 
+def environment_document(env: dict) -> dict:
+    """environment.json: format ``mcdpr-bench-environment``, then :func:`environment`'s
+    fields, the ``command`` and ``load_average_end`` (None where not known)."""
+    return {**BENCH_ENVIRONMENT.stamp(), **{k: v for k, v in env.items() if k not in ("format", "version")},
+            "command": env.get("command"), "load_average_end": env.get("load_average_end")}
+
+
 def write_reports(out, request: BenchRequest, records: list[dict], env: dict | None = None,
                   title: str = "benchmark") -> dict[str, object]:
     """OMPL logs, database, summary and figures of ``records`` (those of ``request``)."""
@@ -269,5 +289,6 @@ def write_reports(out, request: BenchRequest, records: list[dict], env: dict | N
            f"`{env.get('command') or command_line(request, out)}`")
     files["summary"] = write_summary(out, rows, f"Benchmark {title}", pre)
     files["figures"] = write_figures(out, records, keys, request.planners, request.times)
-    write_atomic(out / "environment.json", json.dumps(env, indent=1))  # of the last invocation that ran runs
+    # of the last invocation that ran runs (docs/bench.md, "environment.json")
+    write_atomic(out / "environment.json", json.dumps(environment_document(env), indent=1))
     return files

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.bench.metrics import counts_as_solved
-from planner.bench.record import write_atomic
+from planner.atomic import write_text_atomic as write_atomic
 
 COLUMNS = ("scenario", "time_budget", "planner", "runs", "supported", "successes", "success_rate", "planner_solved",
            "unverified", "trajectory_failures", "trajectory_failure_reasons", "trajectory_example", "time_q1",

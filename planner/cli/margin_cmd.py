@@ -12,6 +12,7 @@ import numpy as np
 from planner.atomic import write_text_atomic
 from planner.cli.tda_cmd import add_configuration_arguments, configuration_from_args
 from planner.errors import InputError
+from planner.formats import WORKSPACE
 from planner.model.config import Configuration, parse_bases, parse_numbers
 from planner.model.loader import load_robot
 
@@ -53,20 +54,36 @@ def _box(text: str | None) -> np.ndarray | None:
     return None if text is None else np.array(parse_numbers(text, "--rws-box", 6, nonnegative=True))
 
 
-#: marks the JSON written next to a workspace figure (so a re-run may replace it, and
-#: nothing else)
-WORKSPACE_KIND = "mcdpr workspace map"
+#: what older versions wrote instead of a format field (their maps may be replaced too)
+LEGACY_WORKSPACE_KIND = "mcdpr workspace map"
 
 
 def _is_workspace_json(path: Path) -> bool:
-    """Whether ``path`` is a workspace map this command wrote (new files carry ``kind``;
-    older ones the same keys)."""
+    """Whether ``path`` is a workspace map this command wrote (format ``mcdpr-workspace``,
+    any version; older ones carry ``kind`` or just the same keys), which a re-run may
+    replace."""
     try:
         doc = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, ValueError):
         return False
-    return isinstance(doc, dict) and (doc.get("kind") == WORKSPACE_KIND or
-                                      {"robot", "axes", "values", "margin", "margin_cdpr"} <= set(doc))
+    return WORKSPACE.matches(doc) or (isinstance(doc, dict) and "format" not in doc and (
+        doc.get("kind") == LEGACY_WORKSPACE_KIND or {"robot", "axes", "values", "margin", "margin_cdpr"} <= set(doc)))
+
+
+def workspace_document(ws, payload: float, rws_box) -> dict:
+    """The JSON beside a workspace figure (format ``mcdpr-workspace``; fields:
+    docs/formats.md, "Workspace maps")."""
+    return {**WORKSPACE.stamp(), "robot": ws.robot.name, "platform_model": ws.robot.platform.model.name,
+            "bases": ws.bases.tolist(), "template": ws.template.tolist(), "payload": float(payload),
+            "rws_box": None if rws_box is None else [float(v) for v in rws_box],
+            "axes": list(ws.axes), "values": [v.tolist() for v in ws.values],
+            "margin": _finite_or_null(ws.margin), "margin_cdpr": _finite_or_null(ws.margin_cdpr)}
+
+
+def _finite_or_null(a) -> list:
+    """Nested lists of ``a`` with any non-finite value as None (JSON null)."""
+    a = np.asarray(a, dtype=float)
+    return np.where(np.isfinite(a), a, None).tolist() if not np.all(np.isfinite(a)) else a.tolist()
 
 
 def run_margin(args) -> int:
@@ -132,10 +149,7 @@ def run_workspace(args) -> int:
     ws = workspace_map(robot, bases, template, grid, payload, _box(args.rws_box))
     dt = time.perf_counter() - t0
     plot_workspace(ws, args.out)
-    write_text_atomic(side, json.dumps({
-        "kind": WORKSPACE_KIND, "robot": robot.name, "bases": ws.bases.tolist(), "template": ws.template.tolist(),
-        "axes": list(ws.axes), "values": [v.tolist() for v in ws.values],
-        "margin": ws.margin.tolist(), "margin_cdpr": ws.margin_cdpr.tolist()}))
+    write_text_atomic(side, json.dumps(workspace_document(ws, payload, _box(args.rws_box))))
     print(f"{robot.name}: {ws.margin.size} poses in {dt:.2f} s; MCDPR feasible {int(ws.feasible.sum())}, "
           f"lost to tipping/sliding {int(ws.lost_to_bases.sum())}; wrote {args.out} and {side}")
     return 0

@@ -16,6 +16,9 @@ def register(sub) -> None:
     p.add_argument("--out", default=None, metavar="DIR",
                    help="output directory (default: the job's export.dir, else runs/<name>; for a directory "
                    "of jobs: DIR/<name>)")
+    from planner.cli.plan_cmd import add_effort_option
+
+    add_effort_option(p)  # the one definition, shared with plan and time
     p.set_defaults(func=run)
 
 
@@ -23,7 +26,7 @@ def run(args) -> int:
     from pathlib import Path
 
     from planner.jobs.loader import JOBS_DIR, load_job
-    from planner.jobs.runner import check_tasks, job_files, output_dir, run_job
+    from planner.jobs.runner import check_output_dir, check_tasks, job_files, output_dir, run_job
 
     target = Path(args.job)
     local = target.is_file() or (target.is_dir() and bool(job_files(target)))
@@ -44,9 +47,10 @@ def run(args) -> int:
             raise InputError(str(f), "name", f"job {job.name!r} would write into {d}, as {seen[d]} does: give the "
                              "jobs different names or export.dir")
         seen[d] = str(f)
+        check_output_dir(job, out)  # a report.json there that is not a job's is not replaced
     all_ok = True
     for job, out in zip(jobs, outs):
-        rep = run_job(job, out)
+        rep = run_job(job, out, effort=args.effort)
         done = sum(t.status == "done" for t in rep.tasks)
         print(f"{job.name}: {done}/{len(rep.tasks)} tasks done in {rep.wall_time:.1f} s; report {rep.out}/report.md")
         for t in rep.tasks:

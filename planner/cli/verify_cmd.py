@@ -59,6 +59,9 @@ def recorded_scenario(trajectory) -> dict:
         doc = json.loads(read_text(p))
     except ValueError:
         return {}
+    from planner.formats import TRAJECTORY
+
+    TRAJECTORY.check(doc, str(p))  # a path.json, a report, a newer version: said in one line
     rec = (doc.get("metadata") or {}).get("scenario") if isinstance(doc, dict) else None
     return rec if isinstance(rec, dict) else {}
 

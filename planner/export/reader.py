@@ -14,7 +14,7 @@ import numpy as np
 
 from planner.errors import InputError
 from planner.export.table import columns, rate_name
-from planner.export.writers import FORMAT, VERSION
+from planner.formats import TRAJECTORY
 from planner.model.loader import read_text
 from planner.model.robot import Robot
 
@@ -107,11 +107,7 @@ def load_trajectory(path, robot: Robot) -> ExportedTrajectory:
             doc = json.loads(read_text(path))
         except json.JSONDecodeError as exc:
             raise InputError(src, "", f"not valid JSON ({exc})") from None
-        if not isinstance(doc, dict) or doc.get("format") != FORMAT:
-            raise InputError(src, "format", f"not an exported trajectory (expected format {FORMAT!r})")
-        if doc.get("version") != VERSION:
-            raise InputError(src, "version", f"this reader knows version {VERSION} of {FORMAT!r}, the file says "
-                             f"{doc.get('version')!r}")
+        TRAJECTORY.check(doc, src)
         meta = doc.get("metadata") or {}
         name = (meta.get("robot") or {}).get("name") if isinstance(meta.get("robot"), dict) else meta.get("robot")
         if name is not None and name != robot.name:

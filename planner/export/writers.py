@@ -16,10 +16,11 @@ import numpy as np
 from planner.atomic import write_text_atomic
 from planner.export.ros import EFFORTS, joint_arrays, ros_joint_names
 from planner.export.table import columns, extras, table, units
+from planner.formats import TRAJECTORY
 from planner.model.robot import Robot
 
-FORMAT = "mcdpr-trajectory"
-VERSION = 1
+#: trajectory.json's format name and version (planner.formats.TRAJECTORY)
+FORMAT, VERSION = TRAJECTORY.name, TRAJECTORY.version
 
 
 def _num(x: float) -> str:
@@ -53,7 +54,7 @@ def _list(a) -> list:
 def json_text(robot: Robot, samples, metadata: dict) -> str:
     """The JSON text (NaN written as null)."""
     tab = table(robot, samples)
-    doc = {"format": FORMAT, "version": VERSION, "metadata": metadata, "columns": columns(robot),
+    doc = {**TRAJECTORY.stamp(), "metadata": metadata, "columns": columns(robot),
            "units": units(robot),
            "data": {c: (_list(v) if c != "segment" else np.asarray(v, dtype=int).tolist()) for c, v in tab.items()}}
     for key, group in extras(robot, samples).items():

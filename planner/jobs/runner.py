@@ -26,6 +26,7 @@ import numpy as np
 
 from planner.atomic import write_text_atomic
 from planner.errors import InputError
+from planner.formats import JOB_REPORT
 from planner.jobs.model import Job, Task
 from planner.model.robot import frozen_array
 from planner.scenario.model import Scenario, Waypoint
@@ -55,14 +56,16 @@ class JobReport:
     out: str
     tasks: list[TaskResult]
     wall_time: float
+    effort: str = "none"
 
     @property
     def ok(self) -> bool:
         return all(t.status == "done" for t in self.tasks)
 
     def to_dict(self) -> dict:
-        return {"job": self.job, "source": self.source, "out": self.out, "ok": self.ok, "wall_time": self.wall_time,
-                "tasks": [dataclasses.asdict(t) for t in self.tasks]}
+        """report.json (format ``mcdpr-job-report``; fields: docs/formats.md, "Job reports")."""
+        return {**JOB_REPORT.stamp(), "job": self.job, "source": self.source, "out": self.out, "ok": self.ok,
+                "wall_time": self.wall_time, "effort": self.effort, "tasks": [dataclasses.asdict(t) for t in self.tasks]}
 
     def markdown(self) -> str:
         lines = [f"# Job {self.job}", "", f"From `{self.source}`; {sum(t.status == 'done' for t in self.tasks)} of "
@@ -86,12 +89,14 @@ def task_scenario(scenario: Scenario, task: Task, start, carried: float) -> Scen
                                transcription=None, name=f"{scenario.name}/{task.index + 1}")
 
 
-def time_and_export(scenario: Scenario, path, method: str, out_dir: FsPath, rate: float, duration, dynamic: bool) -> dict:
+def time_and_export(scenario: Scenario, path, method: str, out_dir: FsPath, rate: float, duration, dynamic: bool,
+                    effort: str = "none") -> dict:
     """The timing stage (:func:`planner.timing.time_and_export`: time-parametrize, verify,
-    export only what verifies); returns ``{"ok", "reason", "duration", "files", ...}``."""
+    export only what verifies; ``effort`` what the JointTrajectory's effort holds, "none" or
+    "tensions"); returns ``{"ok", "reason", "duration", "files", ...}``."""
     from planner.timing import time_and_export as run
 
-    rep = run(scenario, path, method, out_dir, rate=rate, duration=duration, dynamic=dynamic)
+    rep = run(scenario, path, method, out_dir, rate=rate, duration=duration, dynamic=dynamic, effort=effort)
     files = list(rep.files.values()) if isinstance(rep.files, dict) else list(rep.files)
     return {"ok": bool(rep.ok), "reason": "" if rep.ok else rep.message, "message": rep.message,
             "duration": float(rep.timing.duration), "files": files, "samples": rep.samples,
@@ -122,12 +127,36 @@ def output_dir(job: Job, out: str | os.PathLike | None = None) -> FsPath:
     return FsPath(out or job.out or DEFAULT_RUNS_DIR / job.name)
 
 
-def run_job(job: Job, out: str | os.PathLike | None = None, progress: Callable[[str], None] | None = None) -> JobReport:
-    """Run ``job`` (see the module docstring); ``out`` overrides the job's export directory."""
+def check_output_dir(job: Job, out: str | os.PathLike | None = None) -> None:
+    """Refuse (an :class:`InputError`) an output directory whose ``report.json`` is not a job
+    report (format ``mcdpr-job-report``, or an older version's with ``job`` and ``tasks``):
+    a file someone else wrote there is not replaced."""
+    f = output_dir(job, out) / "report.json"
+    if not f.exists():
+        return
+    try:
+        doc = json.loads(f.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError):
+        doc = None
+    legacy = isinstance(doc, dict) and "format" not in doc and {"job", "tasks"} <= set(doc)
+    if not (JOB_REPORT.matches(doc) or legacy):
+        raise InputError(str(f), "", f"exists and is not a job report: job {job.name!r} would replace it; give "
+                         "another --out")
+
+
+def run_job(job: Job, out: str | os.PathLike | None = None, progress: Callable[[str], None] | None = None,
+            effort: str = "none") -> JobReport:
+    """Run ``job`` (see the module docstring); ``out`` overrides the job's export directory;
+    ``effort`` ("none" or "tensions", as ``mcdpr plan --effort``) is what the exported
+    JointTrajectory's effort holds."""
+    from planner.export.ros import EFFORTS
     from planner.planning.multi_segment import plan_scenario
 
+    if effort not in EFFORTS:
+        raise ValueError(f"effort must be one of {EFFORTS}, got {effort!r}")
     say = progress or (lambda msg: print(msg, file=sys.stderr, flush=True))
     check_tasks(job)  # before anything is planned or written
+    check_output_dir(job, out)
     out_dir = output_dir(job, out)
     out_dir.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
@@ -154,7 +183,7 @@ def run_job(job: Job, out: str | os.PathLike | None = None, progress: Callable[[
         res.min_margin = float(np.min(path.margins))
         try:
             timing = time_and_export(sub, path, job.timing.method, tdir, job.timing.rate, job.timing.duration,
-                                     job.timing.dynamic)
+                                     job.timing.dynamic, effort)
         except Exception as exc:  # noqa: BLE001 - a timing failure of one task must not lose the others
             timing = {"ok": False, "reason": f"{type(exc).__name__}: {exc}"}
         res.timing = {k: v for k, v in timing.items() if k != "files"}
@@ -172,7 +201,7 @@ def run_job(job: Job, out: str | os.PathLike | None = None, progress: Callable[[
         say(f"[{task.index + 1}/{n}] {job.name}: {task.label}: {res.status} (planned in {path.planning_time:.2f} s, "
             f"duration {dur}, min mu {res.min_margin:.3f})")
         results.append(res)
-    report = JobReport(job.name, job.source, str(out_dir), results, time.perf_counter() - t0)
+    report = JobReport(job.name, job.source, str(out_dir), results, time.perf_counter() - t0, effort)
     write_text_atomic(out_dir / "report.json", json.dumps(report.to_dict(), indent=1, default=float))
     write_text_atomic(out_dir / "report.md", report.markdown())
     return report

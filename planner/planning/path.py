@@ -17,6 +17,7 @@ import numpy as np
 
 from planner.atomic import write_text_atomic
 from planner.errors import InputError
+from planner.formats import PATH
 from planner.model.loader import read_json
 from planner.model.config import Configuration
 
@@ -60,7 +61,7 @@ class Path:
 
     def to_dict(self) -> dict:
         return {
-            "format": PATH_FORMAT, "version": PATH_VERSION,
+            **PATH.stamp(),
             "robot": self.robot, "scenario": self.scenario, "planner": self.planner, "seed": self.seed,
             "planning_time": self.planning_time, "status": self.status, "reason": self.reason,
             "objective": self.objective,
@@ -92,8 +93,7 @@ class Path:
 #: pose coordinates measured in metres (the others are angles)
 LINEAR = ("x", "y", "z")
 #: path.json's format name and version (fields: docs/formats.md, "path.json")
-PATH_FORMAT = "mcdpr-path"
-PATH_VERSION = 1
+PATH_FORMAT, PATH_VERSION = PATH.name, PATH.version
 
 
 @dataclass(frozen=True)
@@ -126,8 +126,12 @@ def path_lengths(path: Path, pose_coords: tuple[str, ...]) -> Lengths:
 
 
 def load_path(path) -> Path:
+    """Read path.json (format ``mcdpr-path``; a file of another format or a newer version is
+    refused in one line, one without a format field, as older versions wrote, is read)."""
     path = FsPath(path)
-    return Path.from_dict(read_json(path), str(path))
+    doc = read_json(path)
+    PATH.check(doc, str(path), legacy=True)
+    return Path.from_dict(doc, str(path))
 
 
 def concatenate(parts: list[Path]) -> list[PathState]:

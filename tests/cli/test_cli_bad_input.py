@@ -162,7 +162,10 @@ def test_workspace_keeps_a_user_json_next_to_the_figure(capsys, tmp_path):
     assert mine.read_text() == '{"my": "notes"}' and not (tmp_path / "map.png").exists()
     mine.unlink()
     assert main(argv) == 0 and main(argv) == 0  # its own map it replaces
-    assert json.loads(mine.read_text())["kind"] == "mcdpr workspace map"
+    doc = json.loads(mine.read_text())
+    assert (doc["format"], doc["version"]) == ("mcdpr-workspace", 1)
+    mine.write_text('{"kind": "mcdpr workspace map"}')  # as older versions marked their maps
+    assert main(argv) == 0
 
 
 def test_time_refuses_a_platform_off_the_floor(capsys, planned, tmp_path):

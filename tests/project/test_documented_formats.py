@@ -4,23 +4,13 @@ trajectory.json list exactly the top-level fields of a written file."""
 from __future__ import annotations
 
 import json
-import re
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "timing"))
 from timing_cases import exported, rrt_path  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[2]
-
-
-def documented_fields(intro: str) -> set[str]:
-    """First-column names of the first table after the line starting with ``intro``."""
-    text = (ROOT / "docs" / "formats.md").read_text()
-    start = text.index(intro)
-    rows = re.findall(r"^\| `([^`]+)` \|", text[start:].split("\n\n", 2)[1], flags=re.M)
-    assert rows, intro
-    return set(rows)
+from documented import documented_fields  # noqa: E402
 
 
 def test_path_json_fields_are_documented(tmp_path):

@@ -1,0 +1,71 @@
+"""Format names and versions of the JSON files the package writes (fields of each:
+docs/formats.md and docs/bench.md).
+
+Every such file opens with ``"format": NAME, "version": N``. A writer puts
+:meth:`Format.stamp` first in its document; a reader calls :meth:`Format.check`, which
+refuses a file of another format or of a newer version in one line
+(:class:`planner.errors.InputError`). Files that older versions of this package wrote
+without these two fields are read as version 1 where the reader allows it
+(``legacy=True``): their fields are the same.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from planner.errors import InputError
+
+
+@dataclass(frozen=True)
+class Format:
+    """``name`` (the file's ``format``), ``version`` (the one this package writes and reads)
+    and ``what`` (how a message names such a file, e.g. "a path file")."""
+
+    name: str
+    version: int
+    what: str
+
+    def stamp(self) -> dict:
+        """``{"format": name, "version": version}``, the first fields of a written file."""
+        return {"format": self.name, "version": self.version}
+
+    def matches(self, doc) -> bool:
+        """Whether ``doc`` says it is of this format (any version)."""
+        return isinstance(doc, dict) and doc.get("format") == self.name
+
+    def check(self, doc, source: str, legacy: bool = False) -> None:
+        """Raise an :class:`InputError` naming ``source`` when ``doc`` is not of this format
+        or is of a version this package does not read. With ``legacy``, a document without
+        a ``format`` field is accepted as version 1 (written before files carried one)."""
+        if not isinstance(doc, dict):
+            raise InputError(source, "", f"not {self.what} (expected a JSON object of format {self.name!r}, got "
+                             f"{type(doc).__name__})")
+        if "format" not in doc and legacy:
+            return
+        if doc.get("format") != self.name:
+            found = f"format {doc['format']!r}" if "format" in doc else "no format field"
+            raise InputError(source, "format", f"not {self.what} ({found}; expected format {self.name!r})")
+        v = doc.get("version")
+        if v == self.version:
+            return
+        if isinstance(v, int) and not isinstance(v, bool) and v > self.version:
+            raise InputError(source, "version", f"{self.name!r} version {v} was written by a newer mcdpr; this one "
+                             f"reads version {self.version} (upgrade mcdpr-planner)")
+        raise InputError(source, "version", f"this reader knows version {self.version} of {self.name!r}, the file "
+                         f"says {v!r}")
+
+
+#: path.json (planner.planning.path)
+PATH = Format("mcdpr-path", 1, "a path file")
+#: trajectory.json (planner.export)
+TRAJECTORY = Format("mcdpr-trajectory", 1, "an exported trajectory")
+#: a job's report.json (planner.jobs.runner)
+JOB_REPORT = Format("mcdpr-job-report", 1, "a job report")
+#: the JSON beside a workspace figure (mcdpr workspace)
+WORKSPACE = Format("mcdpr-workspace", 1, "a workspace map")
+#: a benchmark's runs/<run id>.json (planner.bench.record)
+BENCH_RUN = Format("mcdpr-bench-run", 1, "a benchmark run record")
+#: a benchmark's bench.json (planner.bench.runner)
+BENCH_MANIFEST = Format("mcdpr-bench", 1, "a benchmark manifest")
+#: a benchmark's environment.json (planner.bench.runner)
+BENCH_ENVIRONMENT = Format("mcdpr-bench-environment", 1, "a benchmark environment")
