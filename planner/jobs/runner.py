@@ -8,7 +8,8 @@ where the robot stands and ``initial_payload`` the load it carries) by
 cannot be planned is reported with the planner's reason and skipped: the robot stays where
 it was with the load it had, and the next task starts from there. Outputs, per task, in
 ``OUT/task_<k>/``: ``path.json`` and the timing stage's files; ``OUT/report.json`` and
-``OUT/report.md`` at the end (all written atomically).
+``OUT/report.md`` at the end (all written atomically; report.json is format
+``mcdpr-job-report``, fields in docs/formats.md, "Job reports").
 """
 
 from __future__ import annotations

@@ -52,7 +52,7 @@ def test_bench_json_fields_are_documented(bench):
 def test_environment_json_fields_are_documented(bench):
     env = json.loads((bench / "environment.json").read_text())
     assert (env["format"], env["version"]) == ("mcdpr-bench-environment", 1)
-    assert set(env) == fields("Fields (format\n`mcdpr-bench-environment`, version 1)")
+    assert set(env) == fields("Fields (format `mcdpr-bench-environment`, version 1)")
 
 
 def test_summary_csv_columns_are_documented(bench):
