@@ -30,6 +30,7 @@ import tomli_w
 
 from planner.atomic import write_text_atomic
 from planner.errors import InputError
+from planner.formats import ROOMS
 from planner.model.loader import load_robot, resolve_robot_path
 from planner.model.robot import Robot
 from planner.planning.validity import ValidityChecker
@@ -355,8 +356,9 @@ def room_text(room: GeneratedRoom, robot_ref: str, how: str) -> str:
 
 def write_rooms(rooms: list[GeneratedRoom], out_dir: str | Path, how: str, overwrite: bool = False,
                 extra: dict | None = None) -> list[Path]:
-    """Write each room to ``out_dir/<name>.toml`` and an index ``rooms.json`` (file, seed,
-    difficulty, certified margins; ``extra`` the request), atomically. Refuses, before
+    """Write each room to ``out_dir/<name>.toml`` and an index ``rooms.json`` (format
+    ``mcdpr-rooms``: file, seed, difficulty, certified margins; ``extra`` the request; fields
+    in docs/formats.md, "Generated rooms"), atomically. Refuses, before
     writing anything, to replace an existing file unless ``overwrite``."""
     out = Path(out_dir)
     targets = [out / f"{r.name}.toml" for r in rooms] + [out / "rooms.json"]
@@ -373,6 +375,6 @@ def write_rooms(rooms: list[GeneratedRoom], out_dir: str | Path, how: str, overw
                       "difficulty": room.difficulty.as_dict(),
                       "certified": {"start_margin": round(room.certificate.start_margin, 4),
                                     "waypoint_margins": [round(m, 4) for m in room.certificate.margins]}})
-    written.append(write_text_atomic(targets[-1], json.dumps({"generator": how, "request": extra or {},
+    written.append(write_text_atomic(targets[-1], json.dumps({**ROOMS.stamp(), "generator": how, "request": extra or {},
                                                                "rooms": index}, indent=1) + "\n"))
     return written

@@ -5,6 +5,7 @@ in one line."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 import subprocess
 import sys
 
@@ -140,3 +141,20 @@ def test_cli_bad_request_is_one_line_exit_2(tmp_path):
                         "--obstacles", "7-3"], capture_output=True, text=True)
     assert r.returncode == 2
     assert r.stderr.count("\n") == 1 and "obstacles" in r.stderr
+
+
+def test_rooms_json_fields_are_documented(tmp_path, mopick_rooms):
+    from documented import documented_fields
+
+    write_rooms(mopick_rooms[:1], tmp_path, "test", extra={"robot": "mopick"})
+    index = json.loads((tmp_path / "rooms.json").read_text())
+    assert (index["format"], index["version"]) == ("mcdpr-rooms", 1)
+    assert set(index) == documented_fields("Fields of `rooms.json`")
+    (room,) = index["rooms"]
+    assert set(room) == documented_fields("Each object in `rooms`:")
+    assert room["file"] == f"{room['name']}.toml"
+    docs = (Path(__file__).resolve().parents[2] / "docs" / "formats.md").read_text()
+    row = next(line for line in docs.splitlines() if line.startswith("| `difficulty` | object |"))
+    assert all(f"`{k}`" in row for k in room["difficulty"])
+    row = next(line for line in docs.splitlines() if line.startswith("| `certified` | object |"))
+    assert all(f"`{k}`" in row for k in room["certified"])
