@@ -4,7 +4,8 @@ an interrupted benchmark keeps every finished run and never a half-written one
 (:func:`planner.atomic.write_text_atomic`).
 
 Record fields (docs/bench.md, "Run records"): ``format`` (``mcdpr-bench-run``),
-``version``, ``id``, ``scenario`` (key), ``scenario_name``, ``scenario_ref``, ``scenario_sha256``, ``planner``, ``seed``, ``time_budget`` [s], ``objective``;
+``version``, ``id``, ``scenario`` (key), ``scenario_name``, ``scenario_ref``,
+``scenario_sha256``, ``planner``, ``seed``, ``time_budget`` [s], ``objective``;
 ``status`` (``exact``, ``failed``, ``unsupported``: the planner cannot run on this
 scenario, ``error``: it raised), ``planner_solved`` (the planner returned an exact path),
 ``verified`` (the path's re-check passed; None when unsolved), ``verify_problem``;

@@ -161,12 +161,13 @@ def _write_manifest(out: Path, manifest: dict, request: BenchRequest, total: int
     """OUT/bench.json: the request, seeds, counts, the command, and every invocation (start,
     end, runs executed, environment: package versions, CPU, load)."""
     manifest.update({
-        **BENCH_MANIFEST.stamp(), "request": request.to_dict(), "seeds": request.seeds, "runs_total": total, "runs_done": done,
-        "command": command,
+        **BENCH_MANIFEST.stamp(), "request": request.to_dict(), "seeds": request.seeds, "runs_total": total,
+        "runs_done": done, "command": command,
         "time_budget_meaning": "OMPL planners: time limit per segment [s]; iterative, transcription, hybrid: "
                                "their time limit [s]",
     })
-    order = ["format", "version", "request", "seeds", "runs_total", "runs_done", "command", "time_budget_meaning", "invocations"]
+    order = ["format", "version", "request", "seeds", "runs_total", "runs_done", "command", "time_budget_meaning",
+             "invocations"]
     write_atomic(out / "bench.json", json.dumps({k: manifest[k] for k in order}, indent=1))
 
 
