@@ -14,32 +14,30 @@ from dataclasses import dataclass
 from planner.pipeline.timed import TimedTrajectory, time_and_sample
 from planner.planning.path import Path
 from planner.scenario.model import Scenario
-from planner.timing.geometric import GeometricPath
 from planner.timing.limits import JointLimits
 from planner.timing.rates import DEFAULT_RATE
-from planner.timing.report import TimingReport
-from planner.timing.trajectory import Trajectory
 from planner.verification import verify_samples
 
 
-@dataclass
+@dataclass(frozen=True, eq=False)
 class VerifiedTiming:
-    """A timed, sampled and verified trajectory, nothing written: ``trajectory``, its
-    ``timing`` report and ``geo`` path (:func:`time_path`), ``samples`` at ``rate`` [Hz],
-    the export ``metadata`` (without the verification block), the ``verification`` report
-    of exactly what the export would write, ``sample_time`` [s] (sampling, TDA included)
-    and ``verify_time`` [s]."""
+    """A timed, sampled and verified trajectory, nothing written: the ``timed`` trajectory
+    (:class:`~planner.pipeline.timed.TimedTrajectory`: trajectory, timing report, geometric
+    path, samples, metadata without the verification block), the ``verification`` report
+    of exactly what the export would write and ``verify_time`` [s]."""
 
-    method: str
-    rate: float
-    trajectory: Trajectory
-    timing: TimingReport
-    geo: GeometricPath
-    samples: object
-    metadata: dict
+    timed: TimedTrajectory
     verification: object
-    sample_time: float
     verify_time: float
+
+    method = property(lambda self: self.timed.method)
+    rate = property(lambda self: self.timed.rate)
+    trajectory = property(lambda self: self.timed.trajectory)
+    timing = property(lambda self: self.timed.timing)
+    geo = property(lambda self: self.timed.geo)
+    samples = property(lambda self: self.timed.samples)
+    metadata = property(lambda self: self.timed.metadata)
+    sample_time = property(lambda self: self.timed.sample_time)
 
     @property
     def ok(self) -> bool:
@@ -48,15 +46,14 @@ class VerifiedTiming:
     @property
     def duration(self) -> float:
         """Total duration [s] of the trajectory."""
-        return float(self.trajectory.duration)
+        return self.timed.duration
 
 
 def verify_timed(timed: TimedTrajectory, verify_options=None) -> VerifiedTiming:
     """Verify ``timed``'s samples exactly as its export would be verified."""
     t0 = time.perf_counter()
     ver = verify_samples(timed.scenario, timed.samples, timed.metadata, verify_options)
-    return VerifiedTiming(timed.method, timed.rate, timed.trajectory, timed.timing, timed.geo, timed.samples,
-                          dict(timed.metadata), ver, timed.sample_time, time.perf_counter() - t0)
+    return VerifiedTiming(timed, ver, time.perf_counter() - t0)
 
 
 def time_and_verify(scenario: Scenario, path: Path, method: str, rate: float = DEFAULT_RATE,
