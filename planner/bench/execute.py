@@ -107,6 +107,7 @@ def execute_run(spec: RunSpec, threads: int | None = None) -> dict:
 
 def _run(spec: RunSpec, rec: dict) -> None:
     from planner.bench import metrics
+    from planner.planning.path_check import PathChecker
     from planner.bench.timing_hook import timed_trajectory
     from planner.errors import InputError
     from planner.planning.multi_segment import plan_scenario
@@ -140,14 +141,14 @@ def _run(spec: RunSpec, rec: dict) -> None:
     rec["segments_solved"] = len(sc.waypoints) if path.ok else (None if failed_at is None else int(failed_at))
     if path.ok:
         t1 = time.perf_counter()
-        checkers = metrics.SegmentCheckers(sc)
-        problem = metrics.verify_path(sc, path, checkers)
+        checker = PathChecker(sc)
+        problem = checker.first_failure(path)
         rec["verified"] = not problem
         rec["verify_problem"] = problem
         lengths = metrics.path_lengths(sc, path)
         rec["platform_length"], rec["platform_rotation"], rec["bases_length"] = (
             lengths.platform, lengths.platform_rotation, lengths.bases)
-        mu = metrics.dense_margins(sc, path, checkers)
+        mu = checker.dense_margins(path)
         rec["margin_min"], rec["margin_mean"] = float(mu.min()), float(mu.mean())
         rec["margin_min_states"] = float(path.margins.min())
         if spec.timing:

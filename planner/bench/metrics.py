@@ -11,88 +11,16 @@ model, :func:`planner.planning.validity.interpolate`), so lengths are polyline l
 from __future__ import annotations
 
 
-import numpy as np
 
-from planner.model.config import Configuration
 from planner.planning.path import Lengths, Path
 from planner.planning.path import path_lengths as lengths_of
 from planner.planning.result import reason_category
-from planner.planning.validity import ValidityChecker, interpolate
 from planner.scenario.model import Scenario
 
 
 def path_lengths(scenario: Scenario, path: Path) -> Lengths:
     """:func:`planner.planning.path.path_lengths` with the scenario robot's pose coordinates."""
     return lengths_of(path, scenario.robot.platform.model.pose_coords)
-
-
-class SegmentCheckers:
-    """One :class:`ValidityChecker` per segment payload of a scenario (built on demand)."""
-
-    def __init__(self, scenario: Scenario):
-        self.scenario = scenario
-        self.payloads = scenario.payloads()
-        self._by_payload: dict[float, ValidityChecker] = {}
-
-    def __call__(self, segment: int) -> ValidityChecker:
-        payload = float(self.payloads[min(max(int(segment), 0), len(self.payloads) - 1)])
-        if payload not in self._by_payload:
-            self._by_payload[payload] = ValidityChecker(self.scenario, payload)
-        return self._by_payload[payload]
-
-
-def _edges(path: Path):
-    """(k, state k-1, state k) for every edge; the edge belongs to state k's segment."""
-    for k in range(1, len(path.states)):
-        yield k, path.states[k - 1], path.states[k]
-
-
-def dense_margins(scenario: Scenario, path: Path, checkers: SegmentCheckers | None = None) -> np.ndarray:
-    """Capacity margin at every state and at samples along every edge, spaced as the
-    validity checker samples edges (no robot point moves more than 2 x clearance between
-    samples), each with its segment's payload; shape (K,)."""
-    checkers = checkers or SegmentCheckers(scenario)
-    if not path.states:
-        return np.zeros(0)
-    first = path.states[0]
-    out = [checkers(first.segment).margin(first.config)]
-    for _, s0, s1 in _edges(path):
-        chk = checkers(s1.segment)
-        c0, c1 = s0.config, s1.config
-        n = chk.samples(c0, c1)
-        poses, bases = interpolate(c0, c1, np.linspace(0.0, 1.0, n + 1)[1:])
-        for q in range(n):
-            out.append(chk.margin(Configuration(poses[q], bases[q])))
-    return np.asarray(out, dtype=float)
-
-
-def verify_path(scenario: Scenario, path: Path, checkers: SegmentCheckers | None = None) -> str:
-    """'' when every state and every edge of ``path`` passes the validity checker of its
-    segment (collision, cable lengths, capacity margin >= margin_min), else what failed.
-    Also checks that the path starts at the scenario's start and reaches every way-point's
-    platform pose."""
-    checkers = checkers or SegmentCheckers(scenario)
-    if not path.states:
-        return "path has no states"
-    start = np.asarray(scenario.start.platform, dtype=float)
-    if not np.allclose(path.states[0].platform, start, atol=1e-6):
-        return "path does not start at the scenario's start pose"
-    for i, s in enumerate(path.states):
-        chk = checkers(s.segment)
-        if not chk(s.config):
-            v = chk.explain(s.config)
-            return f"state {i} (segment {s.segment + 1}) invalid: {v.reason} {v.detail}".strip()
-    for k, s0, s1 in _edges(path):
-        if not checkers(s1.segment).motion(s0.config, s1.config):
-            return f"edge {k - 1}-{k} (segment {s1.segment + 1}) invalid"
-    for j, wp in enumerate(scenario.waypoints):
-        last = [s for s in path.states if s.segment == j]
-        if not last:
-            return f"no state reaches way-point {j + 1}"
-        if not np.allclose(last[-1].platform, wp.platform, atol=1e-3):
-            return (f"segment {j + 1} ends at {np.round(last[-1].platform, 4).tolist()}, not at way-point "
-                    f"{j + 1} {np.round(np.asarray(wp.platform), 4).tolist()}")
-    return ""
 
 
 #: failure categories (the ``failure_reason`` enum of the OMPL log; new ones are appended, so

@@ -44,42 +44,14 @@ def _lengths(scenario: Scenario, path: Path) -> dict:
 
 
 def validate_seed(scenario: Scenario, path: Path, margin_min: float | None = None) -> str:
-    """Why ``path`` is not valid ("" when it is): every state with the
-    :class:`~planner.planning.validity.ValidityChecker` of its segment's payload (and at a
-    way-point's last state the payload carried out too), every edge with
-    ``ValidityChecker.motion`` and the payload of its end state's segment, and the last
-    state of each segment at its way-point's platform."""
-    import numpy as np
+    """Why ``path`` is not valid as a seed ("" when it is): the one path re-check
+    (:class:`~planner.planning.path_check.PathChecker`: every state with its payloads, both
+    at a way-point where the load changes, every edge, each segment ending at its way-point)."""
+    from planner.planning.path_check import PathChecker
 
-    from planner.planning.transcription.tables import waypoint_payloads
-    from planner.planning.validity import ValidityChecker
-
-    carried = scenario.payloads()
-    at_wp = waypoint_payloads(scenario)
-    mm = scenario.planning.margin_min if margin_min is None else margin_min
-    checkers: dict[float, ValidityChecker] = {}
-
-    def checker(kg: float) -> ValidityChecker:
-        if kg not in checkers:
-            checkers[kg] = ValidityChecker(scenario, kg, margin_min=mm)
-        return checkers[kg]
-
-    cfg = path.configurations()
-    seg = [s.segment for s in path.states]
-    if not path.states or max(seg) != len(scenario.waypoints) - 1:
+    if not path.states or max(s.segment for s in path.states) != len(scenario.waypoints) - 1:
         return "the seed path does not reach every way-point"
-    for i, s in enumerate(path.states):
-        last = i + 1 == len(path.states) or seg[i + 1] != s.segment
-        loads = at_wp[s.segment] if last else (carried[s.segment],)
-        if last and not np.allclose(s.platform, scenario.waypoints[s.segment].platform, atol=1e-6):
-            return f"state {i + 1} ends segment {s.segment + 1} away from its way-point"
-        for kg in loads:
-            v = checker(kg).explain(cfg[i])
-            if not v.valid:
-                return f"state {i + 1} with {kg:g} kg: {v.reason} {v.detail}"
-        if i and not checker(carried[s.segment]).motion(cfg[i - 1], cfg[i]):
-            return f"the edge to state {i + 1} is not valid"
-    return ""
+    return PathChecker(scenario, margin_min).first_failure(path)
 
 
 def plan_hybrid(scenario: Scenario, seed: int | None = None, time_limit: float | None = None,

@@ -47,6 +47,7 @@ from planner.errors import InputError
 from planner.kernels import compile_margin_in_background, wait_for, wait_for_margin
 from planner.planning.compiled_check import CompiledCheck
 from planner.planning.goals import NoValidLayout, WaypointGoal, goal_vectors
+from planner.planning.path_check import segment_failure
 from planner.planning.path import Path, PathState
 from planner.planning.problem import PlanningProblem
 from planner.planning.state_space import StateSpaceMap
@@ -230,17 +231,6 @@ def warm_up(smap: StateSpaceMap, checker: ValidityChecker, compiled: CompiledChe
     checker.checks = checks
 
 
-def path_is_valid(checker: ValidityChecker, configs) -> str:
-    """'' when every state and edge passes the checker, else what failed."""
-    for i, c in enumerate(configs):
-        if not checker(c):
-            return f"state {i} invalid ({checker.explain(c).reason})"
-    for i in range(len(configs) - 1):
-        if not checker.motion(configs[i], configs[i + 1]):
-            return f"edge {i}-{i + 1} invalid"
-    return ""
-
-
 def graph_size(si, planner) -> dict[str, int]:
     """``graph_states`` and ``graph_motions``: vertices and edges of the planner's data
     (its tree or roadmap) after solving, as OMPL's benchmark reports them."""
@@ -420,7 +410,7 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
         ps.reduceVertices(path, 2 * n, n, 0.33)
         ps.collapseCloseVertices(path, n, n)
         simp = [smap.vector(s) for s in path.getStates()]
-        problem_found = path_is_valid(checker, [smap.vector_to_config(v) for v in simp])
+        problem_found = segment_failure(checker, [smap.vector_to_config(v) for v in simp])
         if problem_found:
             stats["simplification_rejected"] = problem_found
         else:
@@ -429,7 +419,7 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
     # the goal states come from the pool and the start is exact; pin them anyway
     cfgs = [smap.vector_to_config(v) for v in vectors]
     if vectors is raw:
-        bad = path_is_valid(checker, raw_cfgs)
+        bad = segment_failure(checker, raw_cfgs)
         if bad:
             return failed(f"segment to {problem.waypoint_label}: returned path fails re-check: {bad}; try another "
                           "seed (--seed)", **stats)

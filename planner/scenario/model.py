@@ -129,3 +129,14 @@ class Scenario(ValueEquality):
             if wp.payload is not None:
                 current = wp.payload
         return out
+
+    def waypoint_payloads(self) -> list[tuple[float, ...]]:
+        """Per way-point k, the payloads [kg] its configuration must hold: the one carried
+        into it (segment k's) and, where the way-point sets a different ``payload`` (a pick
+        or a place, the last way-point included), the one carried out of it."""
+        carried = self.payloads()
+        out = []
+        for k, wp in enumerate(self.waypoints):
+            after = carried[k] if wp.payload is None else float(wp.payload)
+            out.append((carried[k],) if after == carried[k] else (carried[k], after))
+        return out

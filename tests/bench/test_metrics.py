@@ -12,6 +12,7 @@ from planner.bench.timing_hook import duration_after_toppra, timed_trajectory
 from planner.errors import InputError
 from planner.planning.multi_segment import plan_scenario
 from planner.planning.path import Path, PathState
+from planner.planning.path_check import PathChecker
 from planner.scenario import load_scenario
 
 
@@ -34,27 +35,27 @@ def test_lengths_by_hand():
 def test_solved_path_passes_and_broken_path_fails(planar):
     sc, path = planar
     assert path.ok
-    assert metrics.verify_path(sc, path) == ""
+    assert PathChecker(sc).first_failure(path) == ""
     # drag one base of a middle state into the crate (x = 3 +- 0.4): the re-check must object
     bad_states = [PathState(s.platform.copy(), s.bases.copy(), s.margin, s.binding, s.segment) for s in path.states]
     k = len(bad_states) // 2
     bad_states[k].bases[0, :2] = [3.0, 0.0]
     bad = Path(path.robot, path.scenario, path.planner, path.seed, 0.0, states=bad_states)
-    assert metrics.verify_path(sc, bad) != ""
+    assert PathChecker(sc).first_failure(bad) != ""
     # a path that stops short of the last way-point is not a solution
     short = Path(path.robot, path.scenario, path.planner, path.seed, 0.0,
                  states=[s for s in path.states if s.segment == 0])
-    assert "way-point 2" in metrics.verify_path(sc, short)
+    assert "way-point 2" in PathChecker(sc).first_failure(short)
 
 
 def test_dense_margins(planar):
     sc, path = planar
-    mu = metrics.dense_margins(sc, path)
+    mu = PathChecker(sc).dense_margins(path)
     assert len(mu) >= len(path.states)
     assert mu.min() <= path.margins.min() + 1e-9  # the states are among the samples
     assert mu.min() >= sc.planning.margin_min - 1e-9  # a verified path keeps the margin everywhere sampled
     # the first sample is the start state's margin by the fast evaluator
-    chk = metrics.SegmentCheckers(sc)(0)
+    chk = PathChecker(sc).segment(0)
     assert mu[0] == pytest.approx(chk.margin(path.states[0].config))
 
 

@@ -94,7 +94,7 @@ def test_validate_seed_rejects_a_bad_path(experiment):
     bases[0, :2] = crate.center[:2]  # a base inside the crate
     states[1] = PathState(s.platform, bases, s.margin, s.binding, s.segment)
     bad = Path(seed.robot, seed.scenario, seed.planner, seed.seed, 0.0, states=states)
-    assert "state 2" in validate_seed(sc, bad)
+    assert validate_seed(sc, bad).startswith("state 1 (segment 1) invalid")  # states[1], 0-based as in the bench
     short = Path(seed.robot, seed.scenario, seed.planner, seed.seed, 0.0,
                  states=[t for t in seed.states if t.segment == 0])
     assert "every way-point" in validate_seed(sc, short)

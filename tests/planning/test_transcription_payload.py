@@ -20,7 +20,7 @@ from planner.model.loader import read_toml
 from planner.planning.transcription import plan_transcription
 from planner.planning.transcription.check import check_states
 from planner.planning.transcription.settings import resolve
-from planner.planning.transcription.tables import step_payloads, step_rws, waypoint_payloads
+from planner.planning.transcription.tables import step_payloads, step_rws
 from planner.planning.validity import ValidityChecker
 from planner.scenario import load_scenario, scenario_from_dict
 from planner.shipped import SCENARIOS_DIR
@@ -42,8 +42,8 @@ def plain_and_pick():
 
 def test_waypoint_payloads():
     wh = load_scenario("warehouse")  # picks 0.5, places, picks 0.3, places at the last way-point
-    assert waypoint_payloads(wh) == [(0.0, 0.5), (0.5, 0.0), (0.0, 0.3), (0.3, 0.0)]
-    assert waypoint_payloads(load_scenario("mopick_experiment")) == [(0.0,), (0.0,)]
+    assert wh.waypoint_payloads() == [(0.0, 0.5), (0.5, 0.0), (0.0, 0.3), (0.3, 0.0)]
+    assert load_scenario("mopick_experiment").waypoint_payloads() == [(0.0,), (0.0,)]
     sc = picking_at_the_end(PICK_KG)
     st = resolve(sc)
     loads = step_payloads(sc, st.segment_of_step(), st.waypoint_steps)

@@ -26,6 +26,7 @@ import numpy as np
 from shapely.geometry import Point, Polygon
 
 from planner.model.config import Configuration
+from planner.planning.path_check import PathChecker
 from planner.planning.transcription.settings import Settings
 from planner.planning.transcription.tables import step_payloads
 from planner.planning.validity import ValidityChecker
@@ -290,23 +291,17 @@ def check_states(scenario: Scenario, settings: Settings, platform: np.ndarray, b
     seg = settings.segment_of_step()
     payloads = scenario.payloads()
     needed = step_payloads(scenario, seg, settings.waypoint_steps)
-    checkers: dict[float, ValidityChecker] = {}
+    checkers = PathChecker(scenario, settings.margin_min)
     for e in range(N):
         for pay in needed[e]:
-            ch = checkers.get(pay)
-            if ch is None:
-                ch = checkers[pay] = ValidityChecker(scenario, pay, margin_min=settings.margin_min)
-            v = ch.explain(Configuration(P[e], B[e]))
+            v = checkers.checker(pay).explain(Configuration(P[e], B[e]))
             if not v.valid:
                 rep.violations.append((e + 1, f"validity checker: {v.reason} {v.detail}", float("nan")))
     # ... and every edge: the straight motion from step e to e + 1 (1-based) carries the
     # payload of the segment it belongs to (that of its end state)
     bad = 0
     for e in range(N - 1):
-        pay = payloads[seg[e + 1]]
-        ch = checkers.get(pay)
-        if ch is None:
-            ch = checkers[pay] = ValidityChecker(scenario, pay, margin_min=settings.margin_min)
+        ch = checkers.checker(payloads[seg[e + 1]])
         c0, c1 = Configuration(P[e], B[e]), Configuration(P[e + 1], B[e + 1])
         if not ch.motion(c0, c1):
             bad += 1

@@ -95,23 +95,11 @@ def facet_pairs(m: int) -> tuple[tuple[int, int], ...]:
     return tuple(itertools.combinations(range(m), 2))
 
 
-def waypoint_payloads(scenario: Scenario) -> list[tuple[float, ...]]:
-    """Per way-point k, the payloads [kg] its configuration must hold: the one carried
-    into it (segment k's) and, where the way-point sets a different ``payload`` (a pick
-    or a place, the last way-point included), the one carried out of it."""
-    carried = scenario.payloads()
-    out = []
-    for k, wp in enumerate(scenario.waypoints):
-        after = carried[k] if wp.payload is None else float(wp.payload)
-        out.append((carried[k],) if after == carried[k] else (carried[k], after))
-    return out
-
-
 def step_payloads(scenario: Scenario, segment_of_step: np.ndarray, waypoint_steps: tuple[int, ...]) -> list[tuple[float, ...]]:
     """Per step (N,), the payloads [kg] its state must hold: its segment's, and both of
-    :func:`waypoint_payloads` at a way-point step."""
+    :meth:`Scenario.waypoint_payloads` at a way-point step."""
     carried = scenario.payloads()
-    at_wp = waypoint_payloads(scenario)
+    at_wp = scenario.waypoint_payloads()
     out = []
     for e, seg in enumerate(segment_of_step):
         if e + 1 in waypoint_steps:
