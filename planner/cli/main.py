@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import logging
 import re
 import sys
 
@@ -44,6 +45,35 @@ class OneLineParser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
+def setup_logging(level: int, stream=None) -> logging.Handler:
+    """Print the library's log records (loggers ``planner.*``, one per subpackage) of
+    ``level`` and above on ``stream`` (stderr at the time of each record), one line each;
+    replaces the handler an earlier call installed."""
+    log = logging.getLogger("planner")
+    for h in [h for h in log.handlers if getattr(h, "_mcdpr", False)]:
+        log.removeHandler(h)
+    handler = _StderrHandler(stream)
+    handler._mcdpr = True
+    handler.setFormatter(logging.Formatter("%(message)s"))
+    log.addHandler(handler)
+    log.setLevel(level)
+    log.propagate = False
+    return handler
+
+
+class _StderrHandler(logging.StreamHandler):
+    """A stream handler that looks ``sys.stderr`` up at each record (so redirected and
+    captured stderr streams receive them)."""
+
+    def __init__(self, stream=None):
+        super().__init__(stream or sys.stderr)
+        self._fixed = stream
+
+    def emit(self, record):
+        self.stream = self._fixed or sys.stderr
+        super().emit(record)
+
+
 def build_parser() -> argparse.ArgumentParser:
     from planner.cli import (bench_cmd, margin_cmd, plan_cmd, redundancy_cmd, run_cmd, scenario_cmd, study_cmd, tda_cmd,
                              time_cmd, verify_cmd)
@@ -52,6 +82,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     parser = OneLineParser(prog="mcdpr", description="Planning and analysis of Mobile Cable-Driven Parallel Robots.")
     parser.add_argument("--version", action="version", version=f"mcdpr {__version__}")
+    noise = parser.add_mutually_exclusive_group()
+    noise.add_argument("--quiet", dest="log_quiet", action="store_true",
+                       help="print only warnings and errors on stderr (no progress lines)")
+    noise.add_argument("--verbose", dest="log_verbose", action="store_true",
+                       help="also print the library's debug messages on stderr")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     for mod in (tda_cmd, margin_cmd, study_cmd, plan_cmd, time_cmd, verify_cmd, run_cmd, bench_cmd, redundancy_cmd, scenario_cmd):
         mod.register(sub)
@@ -69,10 +104,11 @@ PLANNING_COMMANDS = ("plan", "run")
 
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    if argv[:1] and argv[0] in PLANNING_COMMANDS and not {"-h", "--help"} & set(argv):
+    command = next((a for a in argv if not a.startswith("-")), None)
+    if command in PLANNING_COMMANDS and not {"-h", "--help"} & set(argv):
         from planner.kernels import announce_compiles, compile_margin_in_background
 
-        announce_compiles(argv[0])
+        announce_compiles(command)
         compile_margin_in_background()  # nothing on a warm cache; at most one per process
     parser = build_parser()
     args = parser.parse_args(join_negative_values(argv, VALUE_OPTIONS))
@@ -81,6 +117,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     from planner.kernels import announce_compiles
 
+    setup_logging(logging.WARNING if args.log_quiet else logging.DEBUG if args.log_verbose else logging.INFO)
     announce_compiles(args.command)
     try:
         for name in ("out", "export", "scenario", "path", "trajectory", "job", "config", "robot"):

@@ -16,8 +16,8 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import logging
 import os
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path as FsPath
@@ -31,6 +31,8 @@ from planner.formats import JOB_REPORT
 from planner.jobs.model import Job, Task
 from planner.model.robot import frozen_array
 from planner.scenario.model import Scenario, Waypoint
+
+LOG = logging.getLogger("planner.jobs")
 
 
 @dataclass
@@ -148,6 +150,8 @@ def check_output_dir(job: Job, out: str | os.PathLike | None = None) -> None:
 def run_job(job: Job, out: str | os.PathLike | None = None, progress: Callable[[str], None] | None = None,
             effort: str = "none") -> JobReport:
     """Run ``job`` (see the module docstring); ``out`` overrides the job's export directory;
+    ``progress(line)`` receives one line per task started and finished (default: the
+    ``planner.jobs`` logger at INFO, which ``mcdpr`` prints on stderr);
     ``effort`` ("none" or "tensions", as ``mcdpr plan --effort``) is what the exported
     JointTrajectory's effort holds."""
     from planner.exporters.ros import EFFORTS
@@ -155,7 +159,7 @@ def run_job(job: Job, out: str | os.PathLike | None = None, progress: Callable[[
 
     if effort not in EFFORTS:
         raise ValueError(f"effort must be one of {EFFORTS}, got {effort!r}")
-    say = progress or (lambda msg: print(msg, file=sys.stderr, flush=True))
+    say = progress or LOG.info
     check_tasks(job)  # before anything is planned or written
     check_output_dir(job, out)
     out_dir = output_dir(job, out)

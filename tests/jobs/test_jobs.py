@@ -104,10 +104,16 @@ def test_cli_runs_a_job_file_into_its_export_dir(tmp_path, capsys):
     f = tmp_path / "job.toml"
     f.write_text(tomli_w.dumps(_job(export={"dir": str(out)})))
     rc = main(["run", str(f)])
-    text = capsys.readouterr().out
+    captured = capsys.readouterr()
+    text = captured.out
     assert rc == 0, text
     assert "2/2 tasks done" in text
     assert (out / "report.md").exists() and (out / "task_02" / "path.json").exists()
+    # progress: one line per task started and finished, through the planner.jobs logger
+    assert captured.err.count("[1/2] ") == 2 and captured.err.count("[2/2] ") == 2, captured.err
+    rc = main(["--quiet", "run", str(f), "--out", str(tmp_path / "quiet")])
+    captured = capsys.readouterr()
+    assert rc == 0 and "2/2 tasks done" in captured.out and "[1/2]" not in captured.err, captured.err
 
 
 def test_default_output_is_the_untracked_runs_directory():
