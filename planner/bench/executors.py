@@ -36,7 +36,7 @@ class WorkerLost(RuntimeError):
 class LocalExecutor:
     def __init__(self, workers: int = 1):
         if not isinstance(workers, int) or workers < 1:
-            raise InputError("--workers", "", f"must be an integer >= 1, got {workers!r}")
+            raise InputError("workers", "", f"must be an integer >= 1, got {workers!r}")
         self.workers = workers
         self.threads = None if workers == 1 else max(1, cores() // workers)
         self._pool = None
@@ -81,14 +81,14 @@ class DaskExecutor:
         try:
             import distributed
         except ImportError:
-            raise InputError("--cluster", "", "needs the 'distributed' package (pip install dask distributed)") from None
+            raise InputError("cluster", "", "needs the 'distributed' package (pip install dask distributed)") from None
         if client is None:
             if not address or "://" not in str(address):
-                raise InputError("--cluster", "", f"expected a scheduler address like tcp://HOST:8786, got {address!r}")
+                raise InputError("cluster", "", f"expected a scheduler address like tcp://HOST:8786, got {address!r}")
             try:
                 client = distributed.Client(address, timeout=timeout)
             except (OSError, TimeoutError) as exc:
-                raise InputError("--cluster", "", f"no Dask scheduler reachable at {address} ({exc})") from None
+                raise InputError("cluster", "", f"no Dask scheduler reachable at {address} ({exc})") from None
             self._own = True
         else:
             self._own = False

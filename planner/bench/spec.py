@@ -46,7 +46,7 @@ def is_ompl(planner: str) -> bool:
     return planner in PLANNERS
 
 
-def check_planner(name: str, source: str = "--planners") -> str:
+def check_planner(name: str, source: str = "planners") -> str:
     from planner.planning.multi_segment import check_planner_name
 
     try:
@@ -132,27 +132,27 @@ class BenchRequest:
         if not self.scenarios:
             raise InputError("scenarios", "", "name at least one scenario")
         if not self.planners:
-            raise InputError("--planners", "", "name at least one planner")
+            raise InputError("planners", "", "name at least one planner")
         for p in self.planners:
             check_planner(p)
         if len(set(self.planners)) != len(self.planners):
-            raise InputError("--planners", "", f"a planner is named twice: {','.join(self.planners)}")
+            raise InputError("planners", "", f"a planner is named twice: {','.join(self.planners)}")
         if not isinstance(self.runs, int) or self.runs < 1:
-            raise InputError("--runs", "", f"must be an integer >= 1, got {self.runs!r}")
+            raise InputError("runs", "", f"must be an integer >= 1, got {self.runs!r}")
         if not self.times or any(not (math.isfinite(t) and t > 0) for t in self.times):
-            raise InputError("--time", "", f"every time budget must be a finite number > 0 s, got {self.times}")
+            raise InputError("time", "", f"every time budget must be a finite number > 0 s, got {self.times}")
         if len(set(self.times)) != len(self.times):
-            raise InputError("--time", "", f"a time budget is named twice: {self.times}")
+            raise InputError("time", "", f"a time budget is named twice: {self.times}")
         if not isinstance(self.seed, int) or not 1 <= self.seed or self.seed + self.runs - 1 > 2 ** 63 - 1:
-            raise InputError("--seed", "", f"must be an integer >= 1 with seed + runs - 1 <= 2**63 - 1, "
+            raise InputError("seed", "", f"must be an integer >= 1 with seed + runs - 1 <= 2**63 - 1, "
                              f"got {self.seed!r}")
         if self.objective not in OBJECTIVES:
-            raise InputError("--objective", "", f"unknown objective {self.objective!r}; choose from {', '.join(OBJECTIVES)}")
+            raise InputError("objective", "", f"unknown objective {self.objective!r}; choose from {', '.join(OBJECTIVES)}")
         if self.timing is not None:
             from planner.timing.parametrize import METHODS
 
             if self.timing not in METHODS:
-                raise InputError("--timing", "", f"unknown parametrization {self.timing!r}; choose from "
+                raise InputError("timing", "", f"unknown parametrization {self.timing!r}; choose from "
                                  f"{', '.join(METHODS)} or none")
         keys = [resolve_scenario_file(s).stem for s in self.scenarios]
         if len(set(keys)) != len(keys):

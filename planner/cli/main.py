@@ -11,12 +11,15 @@ from planner.errors import InputError
 
 _NUMERIC = re.compile(r"^-[\d.]")
 #: the library's error sources that stand for a command-line flag
-FLAGS = {"planner": "--planner", "options": "--set"}
+FLAGS = {"planner": "--planner", "options": "--set", "time_limit": "--time", "seed_planner": "--seed-planner",
+         **{name: f"--{name}" for name in ("bases", "cluster", "duration", "dynamic", "grid", "method", "objective",
+                                            "planners", "rate", "runs", "seed", "substeps", "time", "timing",
+                                            "workers")}}
 
 
 def as_flags(exc: InputError) -> InputError:
-    """The library's error in the CLI's terms: a source that is a library field (``planner``,
-    ``options``) is named by its flag."""
+    """The library's error in the CLI's terms: a source that is a library argument
+    (``planner``, ``options``, ``rate``, ...) is named by its flag."""
     if exc.source in FLAGS:
         return InputError(FLAGS[exc.source], exc.field, exc.problem)
     return exc

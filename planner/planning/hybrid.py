@@ -63,7 +63,7 @@ def plan_hybrid(scenario: Scenario, seed: int | None = None, time_limit: float |
     if seed_planner in (PLANNER_NAME, "transcription"):
         from planner.errors import InputError
 
-        raise InputError("--seed-planner", "", f"the hybrid planner's seed must be an OMPL planner or 'iterative', "
+        raise InputError("seed_planner", "", f"the hybrid planner's seed must be an OMPL planner or 'iterative', "
                          f"not {seed_planner!r}")
     t0 = time.perf_counter()
     deadline = None if time_limit is None else t0 + float(time_limit)

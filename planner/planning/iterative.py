@@ -1254,7 +1254,7 @@ def plan_iterative(scenario: Scenario, seed: int | None = None, time_limit: floa
     (the planner is deterministic)."""
     opts = IterativeOptions.of(options)
     if time_limit is not None and not (math.isfinite(time_limit) and time_limit > 0):
-        raise InputError("--time", "", f"must be > 0 s, got {time_limit}")
+        raise InputError("time", "", f"must be > 0 s, got {time_limit}")
     # the clock starts after the kernels are compiled or loaded (the margin, single and
     # batched, and the checker's state and edge checks): a one-time cost of the process,
     # not planning

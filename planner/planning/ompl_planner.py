@@ -84,7 +84,7 @@ def planner_class(name: str):
     if name not in PLANNERS:
         close = [p for p in PLANNERS if p.lower() == str(name).lower()]
         hint = f" (did you mean {close[0]}?)" if close else ""
-        raise InputError("--planner", "", f"unknown planner {name!r}{hint}; choose from {', '.join(PLANNERS)}")
+        raise InputError("planner", "", f"unknown planner {name!r}{hint}; choose from {', '.join(PLANNERS)}")
     return getattr(og, name)
 
 
@@ -193,7 +193,7 @@ class MarginObjective(ob.OptimizationObjective):
 
 def make_objective(kind: str, si, smap, checker, mu_ref: float):
     if kind not in OBJECTIVES:
-        raise InputError("--objective", "", f"unknown objective {kind!r}; choose from {', '.join(OBJECTIVES)}")
+        raise InputError("objective", "", f"unknown objective {kind!r}; choose from {', '.join(OBJECTIVES)}")
     length = ob.PathLengthOptimizationObjective(si)
     if kind == "length":
         return length, [length]
@@ -280,10 +280,10 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
     robot = sc.robot
     t_budget = float(sc.planning.time if time is None else time)
     if not t_budget > 0:
-        raise InputError("--time", "", f"must be > 0 s, got {t_budget}")
+        raise InputError("time", "", f"must be > 0 s, got {t_budget}")
     planner_class(planner_name)
     if objective not in OBJECTIVES:
-        raise InputError("--objective", "", f"unknown objective {objective!r}; choose from {', '.join(OBJECTIVES)}")
+        raise InputError("objective", "", f"unknown objective {objective!r}; choose from {', '.join(OBJECTIVES)}")
     if planner_name in THREADED and objective != "length":
         raise PlannerUnsupported(planner_name, f"the {objective!r} objective is evaluated in Python, and {planner_name} "
                                  "evaluates costs in a second thread while holding its roadmap lock, which deadlocks "

@@ -57,7 +57,7 @@ def cubic_trajectory(geo: GeometricPath, limits: JointLimits, payloads: list[flo
                      duration: float | None = None) -> tuple[Trajectory, TimingReport]:
     """Clamped cubic splines through every piece of ``geo`` (see the module docstring)."""
     if duration is not None and not duration > 0:
-        raise InputError("--duration", "", f"must be > 0 s, got {duration}")
+        raise InputError("duration", "", f"must be > 0 s, got {duration}")
     robot = geo.robot
     t0 = time.perf_counter()
     tmin = np.array([min_duration(robot, p, limits) for p in geo.pieces])

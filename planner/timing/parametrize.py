@@ -22,7 +22,7 @@ METHODS = ("cubic", "toppra", "ruckig")
 
 def check_method(method: str) -> str:
     if method not in METHODS:
-        raise InputError("--method", "", f"unknown parametrization {method!r} (one of {', '.join(METHODS)})")
+        raise InputError("method", "", f"unknown parametrization {method!r} (one of {', '.join(METHODS)})")
     return method
 
 
@@ -35,7 +35,7 @@ def time_path(scenario: Scenario, path: Path, method: str, duration: float | Non
     (default a tenth of the scenario's margin_min)."""
     check_method(method)
     if dynamic and method != "toppra":
-        raise InputError("--dynamic", "", f"the dynamic constraint is a toppra option, not {method}")
+        raise InputError("dynamic", "", f"the dynamic constraint is a toppra option, not {method}")
     if duration is not None:
         check_duration(duration)
     limits = default_limits(scenario.robot) if limits is None else limits

@@ -22,14 +22,14 @@ MAX_DURATION = 1e6
 def check_rate(rate: float) -> float:
     """``rate`` [Hz] if it is an export rate the pipeline takes, else :class:`InputError`."""
     if not (isinstance(rate, (int, float)) and math.isfinite(rate) and MIN_RATE <= rate <= MAX_RATE):
-        raise InputError("--rate", "", f"must be a number from {MIN_RATE:g} to {MAX_RATE:g} Hz, got {rate}")
+        raise InputError("rate", "", f"must be a number from {MIN_RATE:g} to {MAX_RATE:g} Hz, got {rate}")
     return float(rate)
 
 
 def check_duration(duration: float) -> float:
     """``duration`` [s] if it is a total duration a trajectory may be given, else :class:`InputError`."""
     if not (isinstance(duration, (int, float)) and math.isfinite(duration) and 0 < duration <= MAX_DURATION):
-        raise InputError("--duration", "", f"must be a number in (0, {MAX_DURATION:g}] s, got {duration}")
+        raise InputError("duration", "", f"must be a number in (0, {MAX_DURATION:g}] s, got {duration}")
     return float(duration)
 
 
@@ -38,6 +38,6 @@ def check_samples(duration: float, rate: float) -> int:
     :data:`MAX_SAMPLES`, else :class:`InputError`."""
     n = duration * rate + 1
     if n > MAX_SAMPLES:
-        raise InputError("--rate", "", f"{duration:.6g} s at {rate:g} Hz is {n:.3g} samples, more than "
+        raise InputError("rate", "", f"{duration:.6g} s at {rate:g} Hz is {n:.3g} samples, more than "
                          f"{MAX_SAMPLES:g}: lower the rate")
     return int(n)

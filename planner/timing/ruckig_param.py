@@ -177,7 +177,7 @@ class OnlineStreamer:
 
     def __init__(self, robot: Robot, limits: JointLimits, rate: float = 100.0):
         if not rate > 0:
-            raise InputError("--rate", "", f"must be > 0 Hz, got {rate}")
+            raise InputError("rate", "", f"must be > 0 Hz, got {rate}")
         self.robot, self.limits, self.rate = robot, limits, float(rate)
         self.d = len(robot.platform.model.pose_coords) + 3 * robot.p
         self.otg = Ruckig(self.d, 1.0 / self.rate)

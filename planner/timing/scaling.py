@@ -28,9 +28,9 @@ def stretch(traj: Trajectory, duration: float) -> Trajectory:
     """``traj`` slowed down uniformly to last ``duration`` [s]; an InputError when that is
     shorter than it already is (a time-optimal trajectory cannot be made faster)."""
     if not duration > 0:
-        raise InputError("--duration", "", f"must be > 0 s, got {duration}")
+        raise InputError("duration", "", f"must be > 0 s, got {duration}")
     if duration < traj.duration * (1 - 1e-9):
-        raise InputError("--duration", "", f"{duration:g} s is shorter than the fastest {traj.method} "
+        raise InputError("duration", "", f"{duration:g} s is shorter than the fastest {traj.method} "
                          f"trajectory ({traj.duration:.3f} s) within the limits")
     lam = duration / traj.duration
     return Trajectory(traj.robot, traj.method, [StretchedPiece(p, lam) for p in traj.pieces], traj.payloads,

@@ -169,7 +169,7 @@ def verify_trajectory(scenario: Scenario, traj: ExportedTrajectory, options: Ver
     """Check ``traj`` against ``scenario`` (see the module docstring)."""
     o = options or VerifyOptions()
     if o.substeps < 1:
-        raise InputError("--substeps", "", f"must be >= 1, got {o.substeps}")
+        raise InputError("substeps", "", f"must be >= 1, got {o.substeps}")
     robot = scenario.robot
     m, p = robot.m, robot.p
     payloads = scenario.payloads()

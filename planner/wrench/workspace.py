@@ -48,27 +48,27 @@ def parse_grid(robot: Robot, text: str) -> list[tuple[str, np.ndarray]]:
     axes = []
     for part in [p for p in text.split(",") if p.strip()]:
         if "=" not in part:
-            raise InputError("--grid", "", f"expected NAME=START:STOP:COUNT, got {part!r}")
+            raise InputError("grid", "", f"expected NAME=START:STOP:COUNT, got {part!r}")
         name, rng = (s.strip() for s in part.split("=", 1))
         if name not in coords:
-            raise InputError("--grid", name, f"not a coordinate of a {robot.platform.model.name} platform ({', '.join(coords)})")
+            raise InputError("grid", name, f"not a coordinate of a {robot.platform.model.name} platform ({', '.join(coords)})")
         bits = rng.split(":")
         try:
             if len(bits) != 3:
                 raise ValueError
             start, stop, count = float(bits[0]), float(bits[1]), int(bits[2])
         except ValueError:
-            raise InputError("--grid", name, f"expected START:STOP:COUNT, got {rng!r}") from None
+            raise InputError("grid", name, f"expected START:STOP:COUNT, got {rng!r}") from None
         if not (np.isfinite(start) and np.isfinite(stop)):
-            raise InputError("--grid", name, f"START and STOP must be finite, got {rng!r}")
+            raise InputError("grid", name, f"START and STOP must be finite, got {rng!r}")
         if count < 2 or not stop > start:
-            raise InputError("--grid", name, f"need STOP > START and COUNT >= 2, got {rng!r}")
+            raise InputError("grid", name, f"need STOP > START and COUNT >= 2, got {rng!r}")
         axes.append((name, np.linspace(start, stop, count)))
     if len(axes) != 2 or axes[0][0] == axes[1][0]:
-        raise InputError("--grid", "", "give exactly two different coordinates, e.g. x=-1:1:100,y=-1:1:100")
+        raise InputError("grid", "", "give exactly two different coordinates, e.g. x=-1:1:100,y=-1:1:100")
     n = len(axes[0][1]) * len(axes[1][1])
     if n > MAX_GRID_POINTS:
-        raise InputError("--grid", "", f"{len(axes[0][1])} x {len(axes[1][1])} = {n:,} points, more than "
+        raise InputError("grid", "", f"{len(axes[0][1])} x {len(axes[1][1])} = {n:,} points, more than "
                          f"{MAX_GRID_POINTS:,}: use fewer")
     return axes
 

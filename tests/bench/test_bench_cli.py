@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 
 from planner.cli import bench_cmd
-from planner.cli.main import OneLineParser
+from planner.cli.main import OneLineParser, as_flags
 from planner.errors import InputError
 
 
@@ -18,8 +18,12 @@ def parser():
 
 
 def run(argv):
+    """The command as mcdpr runs it: library errors named by their flags."""
     args = parser().parse_args(argv)
-    return args.func(args)
+    try:
+        return args.func(args)
+    except InputError as exc:
+        raise as_flags(exc) from None
 
 
 def test_small_benchmark(tmp_path, capsys):

@@ -51,7 +51,7 @@ def test_local_worker_processes_give_the_local_results(local, tmp_path):
 def test_bad_executor_arguments():
     from planner.errors import InputError
 
-    with pytest.raises(InputError, match="--workers"):
+    with pytest.raises(InputError, match="^workers: "):
         LocalExecutor(0)
     with pytest.raises(InputError, match="tcp://HOST"):
         DaskExecutor("localhost")

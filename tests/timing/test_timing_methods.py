@@ -148,7 +148,7 @@ def test_online_streamer_reaches_each_target_within_limits():
 def test_unknown_method_and_bad_options():
     with pytest.raises(InputError, match="unknown parametrization"):
         time_path(scenario(), rrt_path(), "linear")
-    with pytest.raises(InputError, match="--dynamic"):
+    with pytest.raises(InputError, match="^dynamic: "):
         time_path(scenario(), rrt_path(), "cubic", dynamic=True)
-    with pytest.raises(InputError, match="--duration"):
+    with pytest.raises(InputError, match="^duration: "):
         time_path(scenario(), rrt_path(), "cubic", duration=-1.0)
