@@ -3,6 +3,7 @@ DIR/path.json, DIR/plan.png (floor plan) and DIR/margin.png (mu along the path).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path as FsPath
 
@@ -64,7 +65,7 @@ def add_effort_option(p) -> None:
 def run(args) -> int:
     # (on a machine's first run cli.main has started the kernel-compiling helper already)
     from planner.cli.planner_options import apply, parse_set
-    from planner.planning.multi_segment import check_planner_name, plan_scenario
+    from planner.planning.multi_segment import check_planner_name, solve_scenario
     from planner.scenario import load_scenario
 
     check_planner_name(args.planner)
@@ -92,7 +93,7 @@ def run(args) -> int:
         from planner.scenario.loader import with_overrides
 
         sc = with_overrides(sc, "--margin-min", planning={"margin_min": args.margin_min})
-    sc, kwargs = apply(sc, args.planner, options)
+    sc, opts = apply(sc, args.planner, options)
     if getattr(args, "seed_planner", None) is not None:
         if args.planner != "hybrid":
             raise InputError("--seed-planner", "", f"only with --planner hybrid (got --planner {args.planner})")
@@ -100,10 +101,12 @@ def run(args) -> int:
             check_planner_name(args.seed_planner)
         except InputError as exc:
             raise InputError("--seed-planner", "", exc.problem) from None
-        kwargs["seed_planner"] = args.seed_planner
-    if args.planner in ("transcription", "hybrid"):
-        kwargs["progress"] = _ipopt_progress
-    path = plan_scenario(sc, args.planner, args.time, args.seed, args.objective, **kwargs)
+        opts = dataclasses.replace(opts, seed_planner=args.seed_planner)
+    if args.planner == "transcription":
+        opts = dataclasses.replace(opts, progress=_ipopt_progress)
+    elif args.planner == "hybrid":
+        opts = dataclasses.replace(opts, transcription=dataclasses.replace(opts.transcription, progress=_ipopt_progress))
+    path = solve_scenario(sc, args.planner, args.time, args.seed, args.objective, opts).path
     # what `mcdpr time` needs to find this scenario again (the file, and an overridden margin)
     from planner.shipped import display_path, shipped_path
 

@@ -28,14 +28,13 @@ def parse_set(items: list[str] | None) -> dict:
     return out
 
 
-def apply(scenario: Scenario, planner: str, options: dict) -> tuple[Scenario, dict]:
-    """The scenario and keyword options ``planner`` runs with (see the module docstring)."""
+def apply(scenario: Scenario, planner: str, options: dict) -> tuple[Scenario, object]:
+    """The scenario and the options record ``planner`` runs with (see the module docstring;
+    no options: the planner's defaults)."""
     from planner.planning.registry import get_planner
 
-    if not options:
-        return scenario, {}
     entry = get_planner(planner)
-    if not entry.scenario_level and entry.check_options is None:
+    if options and not entry.scenario_level and entry.check_options is None:
         raise InputError("--set", next(iter(options)), f"the OMPL planner {planner} takes no --set options (its "
                          "settings are --time, --objective and --seed); they are for iterative, transcription and "
                          "hybrid")

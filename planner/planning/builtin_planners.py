@@ -5,7 +5,9 @@ way-point to way-point: :func:`solve_segments`), and the scenario-level ``iterat
 
 from __future__ import annotations
 
+import dataclasses
 import time
+from collections.abc import Mapping
 
 from planner.planning.options import hybrid_options, iterative_options, transcription_options
 from planner.planning.path import Path, concatenate
@@ -36,7 +38,7 @@ def solve_segments(request: PlanRequest, planner_name: str) -> PlanResult:
     seg_stats = []
     for k in range(len(scenario.waypoints)):
         problem = PlanningProblem.of(scenario, k, start, payload=payloads[k])
-        p = plan(problem, planner_name, request.time_limit, seed, objective, **request.options)
+        p = plan(problem, planner_name, request.time_limit, seed, objective, **keywords(request.options))
         seg_stats.append({"segment": k, "status": p.status, "time": p.planning_time, **p.extra})
         if not p.ok:
             return PlanResult.of(Path(
@@ -58,25 +60,38 @@ def _planning_time(parts: list[Path]) -> float:
     return float(sum(p.planning_time for p in parts))
 
 
+def keywords(options) -> dict:
+    """The keyword arguments of a planner function from its options: a typed record
+    (:mod:`planner.planning.options`; only its set fields) or, from code that calls
+    :func:`~planner.planning.multi_segment.plan_scenario` with keywords, a mapping."""
+    if options is None:
+        return {}
+    if isinstance(options, Mapping):
+        return dict(options)
+    if hasattr(options, "keywords"):
+        return options.keywords()
+    return {f.name: getattr(options, f.name) for f in dataclasses.fields(options)}
+
+
 def _iterative(request: PlanRequest) -> PlanResult:
     from planner.planning.iterative import plan_iterative
 
     return PlanResult.of(plan_iterative(request.scenario, seed=request.seed, time_limit=request.time_limit,
-                                        **request.options))
+                                        **keywords(request.options)))
 
 
 def _transcription(request: PlanRequest) -> PlanResult:
     from planner.planning.transcription.planner import plan_transcription
 
     return PlanResult.of(plan_transcription(request.scenario, seed=request.seed, time_limit=request.time_limit,
-                                            **request.options))
+                                            **keywords(request.options)))
 
 
 def _hybrid(request: PlanRequest) -> PlanResult:
     from planner.planning.hybrid import plan_hybrid
 
     return PlanResult.of(plan_hybrid(request.scenario, seed=request.seed, time_limit=request.time_limit,
-                                     **request.options))
+                                     **keywords(request.options)))
 
 
 def _ompl_entry(name: str) -> PlannerEntry:

@@ -11,7 +11,6 @@ configuration can reach before any planning, and returns the :class:`PlanResult`
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
 
 from planner.planning.builtin_planners import SCENARIO_PLANNERS
 from planner.planning.path import Path
@@ -36,17 +35,17 @@ def default_seed() -> int:
 
 
 def solve_scenario(scenario: Scenario, planner_name: str = "RRTConnect", time_limit: float | None = None,
-                   seed: int | None = None, objective: str = "length", options: Mapping | None = None) -> PlanResult:
+                   seed: int | None = None, objective: str = "length", options: object = None) -> PlanResult:
     """Plan ``scenario`` with the planner called ``planner_name``. ``time_limit`` [s] is the
     OMPL time limit per segment (the scenario's by default) and, for scenario-level
     planners, their time limit (iterative: whole run; transcription: IPOPT; hybrid: both
-    stages). ``objective`` applies to OMPL planners. ``options`` are the planner's own,
-    already checked (:meth:`~planner.planning.registry.PlannerEntry.options_for`) plus any
-    run-time hooks the planner takes (e.g. the transcription's ``progress``)."""
+    stages). ``objective`` applies to OMPL planners. ``options`` are the planner's own
+    record, as :meth:`~planner.planning.registry.PlannerEntry.options_for` checked it
+    (None: the planner's defaults)."""
     entry = get_planner(planner_name)
     check_waypoints(scenario)  # unreachable way-points are refused before any planning
     seed = default_seed() if seed is None else seed
-    result = entry.solve(PlanRequest(scenario, time_limit, seed, objective, dict(options or {})))
+    result = entry.solve(PlanRequest(scenario, time_limit, seed, objective, {} if options is None else options))
     if not isinstance(result, PlanResult):
         raise TypeError(f"planner {planner_name!r} returned {type(result).__name__}, not a PlanResult")
     return _consistent(result, planner_name, seed)

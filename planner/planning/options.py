@@ -8,15 +8,20 @@ definition each; the CLI's ``--set KEY=VALUE`` and the Python API pass them here
   ``margin_repairs``, ``active_distance``;
 - ``iterative``: the fields of :class:`planner.planning.iterative.IterativeOptions`.
 
-Errors are :class:`~planner.errors.InputError` with source ``options`` and the option's name
-as the field.
+Each check returns the scenario the planner runs on and the planner's typed options record
+(:class:`TranscriptionOptions`, :class:`HybridOptions`,
+:class:`~planner.planning.iterative.IterativeOptions`); unset fields mean the planner's own
+default, which is written once, in the planner. Errors are
+:class:`~planner.errors.InputError` with source ``options`` and the option's name as the
+field.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 
 from planner.errors import InputError
 from planner.scenario.model import Scenario
@@ -26,7 +31,42 @@ SOLVER_OPTIONS = {"tol": (float, 0.0, 1.0), "max_iter": (int, 1, 2 ** 31 - 1), "
                   "active_distance": (float, 0.0, 1e3)}
 
 
-def transcription_options(scenario: Scenario, options: Mapping, planner: str = "transcription") -> tuple[Scenario, dict]:
+@dataclass(frozen=True)
+class TranscriptionOptions:
+    """Options of the transcription planner beyond the scenario's ``[transcription]`` table:
+    IPOPT's ``tol`` and ``max_iter``, ``margin_repairs`` (re-solves raising the floors of
+    steps whose margin dips between them), ``active_distance`` [m] (pairs farther than this
+    at the guess get no rows); None: the planner's default. ``progress(iteration,
+    objective, seconds)`` is called every few seconds of IPOPT's run."""
+
+    tol: float | None = None
+    max_iter: int | None = None
+    margin_repairs: int | None = None
+    active_distance: float | None = None
+    progress: Callable[[int, float, float], None] | None = None
+
+    def keywords(self) -> dict:
+        """The set fields, as the planner function's keyword arguments."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if getattr(self, f.name) is not None}
+
+
+@dataclass(frozen=True)
+class HybridOptions:
+    """The hybrid planner's ``seed_planner`` (whose path seeds the transcription) and the
+    transcription's options."""
+
+    seed_planner: str | None = None
+    transcription: TranscriptionOptions = TranscriptionOptions()
+
+    def keywords(self) -> dict:
+        out = self.transcription.keywords()
+        if self.seed_planner is not None:
+            out["seed_planner"] = self.seed_planner
+        return out
+
+
+def transcription_options(scenario: Scenario, options: Mapping,
+                          planner: str = "transcription") -> tuple[Scenario, TranscriptionOptions]:
     """The scenario with its ``[transcription]`` fields replaced, and the solver options."""
     from planner.scenario.loader import with_overrides
     from planner.scenario.model import TranscriptionSettings
@@ -48,15 +88,16 @@ def transcription_options(scenario: Scenario, options: Mapping, planner: str = "
             need = f"a number in ({least:g}, {most:g}]" if kind is float else f"an integer from {least} to {most}"
             raise InputError("options", k, f"must be {need}, got {v!r}")
         kwargs[k] = kind(v)
-    return (with_overrides(scenario, "options", transcription=table) if table else scenario), kwargs
+    return (with_overrides(scenario, "options", transcription=table) if table else scenario), \
+        TranscriptionOptions(**kwargs)
 
 
-def hybrid_options(scenario: Scenario, options: Mapping) -> tuple[Scenario, dict]:
+def hybrid_options(scenario: Scenario, options: Mapping) -> tuple[Scenario, HybridOptions]:
     """The transcription's options, and ``seed_planner`` (the name of the planner whose path
     seeds the transcription)."""
     options = dict(options)
     seed_planner = options.pop("seed_planner", None)
-    scenario, kwargs = transcription_options(scenario, options, "hybrid")
+    scenario, transcription = transcription_options(scenario, options, "hybrid")
     if seed_planner is not None:
         from planner.planning.registry import get_planner
 
@@ -66,12 +107,12 @@ def hybrid_options(scenario: Scenario, options: Mapping) -> tuple[Scenario, dict
             get_planner(seed_planner)
         except InputError as exc:
             raise InputError("options", "seed_planner", exc.problem) from None
-        kwargs["seed_planner"] = seed_planner
-    return scenario, kwargs
+    return scenario, HybridOptions(seed_planner, transcription)
 
 
-def iterative_options(scenario: Scenario, options: Mapping) -> tuple[Scenario, dict]:
-    """The fields of :class:`~planner.planning.iterative.IterativeOptions`, typed."""
+def iterative_options(scenario: Scenario, options: Mapping):
+    """The :class:`~planner.planning.iterative.IterativeOptions` of ``options`` (its fields
+    typed and checked)."""
     from planner.planning.iterative import IterativeOptions
 
     kwargs = {}
@@ -97,4 +138,7 @@ def iterative_options(scenario: Scenario, options: Mapping) -> tuple[Scenario, d
                 type(d), "a number")
             raise InputError("options", k, f"must be {what}, got {v!r}")
         kwargs[k] = v
-    return scenario, kwargs
+    try:
+        return scenario, IterativeOptions.of(kwargs)
+    except InputError as exc:  # a value the record refuses (e.g. min_step > step)
+        raise InputError("options", exc.field, exc.problem) from None

@@ -37,14 +37,15 @@ class PlanRequest:
     """What every planner is given: ``scenario``; ``time_limit`` [s] (per segment for the
     OMPL planners, the whole run for scenario-level ones; None: the scenario's own);
     ``seed`` of the random number generators; ``objective`` (OMPL's optimisation objective:
-    length, margin or combined); ``options`` the planner's own, checked by its entry's
-    ``check_options``."""
+    length, margin or combined); ``options`` the planner's own: the typed record its
+    entry's ``check_options`` returned (shipped planners: :mod:`planner.planning.options`),
+    or a mapping of keyword options from code that calls ``plan_scenario`` with keywords."""
 
     scenario: Scenario
     time_limit: float | None
     seed: int
     objective: str = "length"
-    options: Mapping = field(default_factory=dict)
+    options: object = field(default_factory=dict)
 
 
 def _no_options(name: str) -> Callable[[Scenario, Mapping], tuple[Scenario, dict]]:
@@ -61,16 +62,16 @@ class PlannerEntry:
     """A planner: ``name``; ``solve(request) -> PlanResult``; ``scenario_level`` (False:
     planned segment by segment, way-point to way-point); ``check_options(scenario, options)
     -> (scenario, options)`` refuses unknown or bad options with an :class:`InputError`
-    naming the option, and returns the scenario and options the planner runs with (default:
-    no options taken); ``summary`` one line for listings."""
+    naming the option, and returns the scenario and the options record the planner runs
+    with (default: no options taken); ``summary`` one line for listings."""
 
     name: str
     solve: Callable[[PlanRequest], PlanResult]
     scenario_level: bool = True
-    check_options: Callable[[Scenario, Mapping], tuple[Scenario, dict]] | None = None
+    check_options: Callable[[Scenario, Mapping], tuple[Scenario, object]] | None = None
     summary: str = ""
 
-    def options_for(self, scenario: Scenario, options: Mapping) -> tuple[Scenario, dict]:
+    def options_for(self, scenario: Scenario, options: Mapping) -> tuple[Scenario, object]:
         check = self.check_options or _no_options(self.name)
         return check(scenario, dict(options))
 

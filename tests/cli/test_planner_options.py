@@ -37,10 +37,10 @@ def test_transcription_fields_go_to_the_table_and_solver_options_to_kwargs():
     out, kw = apply(sc, "transcription", {"k4": 60, "dt": 0.5, "tol": 1e-7, "margin_repairs": 0})
     assert out.transcription.k4 == 60.0 and out.transcription.dt == 0.5
     assert out.transcription.waypoint_steps == sc.transcription.waypoint_steps  # untouched fields kept
-    assert kw == {"tol": 1e-7, "margin_repairs": 0}
+    assert kw.keywords() == {"tol": 1e-7, "margin_repairs": 0}
     assert sc.transcription.k4 == 0.6  # the loaded scenario is not changed
     out, kw = apply(sc, "hybrid", {"k3": 0.0})
-    assert out.transcription.k3 == 0.0 and kw == {}
+    assert out.transcription.k3 == 0.0 and kw.keywords() == {}
 
 
 @pytest.mark.parametrize("opts, words", [
@@ -64,7 +64,8 @@ def test_iterative_options_are_typed():
     sc = load_scenario("mopick_experiment")
     _, kw = apply(sc, "iterative", {"step": 0.2, "max_iterations": 50, "lattice": False, "smoothing": [0.05, "raw"],
                                     "platform_step": 1})
-    assert kw == {"step": 0.2, "max_iterations": 50, "lattice": False, "smoothing": (0.05, None), "platform_step": 1.0}
+    got = {k: getattr(kw, k) for k in ("step", "max_iterations", "lattice", "smoothing", "platform_step")}
+    assert got == {"step": 0.2, "max_iterations": 50, "lattice": False, "smoothing": (0.05, None), "platform_step": 1.0}
     for opts, words in [({"max_iterations": 1.5}, ["max_iterations", "an integer"]),
                         ({"lattice": 1}, ["lattice", "true or false"]),
                         ({"step": "x"}, ["step", "a number"]),
