@@ -62,7 +62,7 @@ def test_no_background_compile_when_cached_or_disabled(monkeypatch):
 
     evaluator(load_robot("mopick")).warm_up(batch=False)  # compiled or loaded: in numba's cache now
     assert compile_margin_in_background() is None
-    monkeypatch.setattr("planner.kernels._in_cache", lambda d: False)
+    monkeypatch.setattr("planner.kernels.in_cache", lambda d: False)
     monkeypatch.setenv("MCDPR_PARALLEL_COMPILE", "0")
     assert compile_margin_in_background() is None
     assert wait_for(None) is False

@@ -104,6 +104,12 @@ class CollisionWorld:
     for each check (cable capsules change their length in place), so the world is not
     thread-safe: build one per worker. ``check(config)`` returns the first
     :class:`Contact` or None; ``contacts(config)`` all of them.
+
+    The compiled broad phase (:mod:`planner.collision.broad_phase`, also called from the
+    validity kernel) reads these arrays: ``base_reach``, ``base_height`` (p,) [m] and
+    ``base_exact`` (p,) (round bodies), ``platform_reach`` [m] and ``platform_exact``,
+    ``cable_radii`` (m,) [m], ``anchor_trim`` [m], ``crossable_matrix`` (m, m),
+    ``box_table`` (k, 6) and ``shape_table`` (k, 9) of the inflated obstacles.
     """
 
     def __init__(self, robot: Robot, obstacles: tuple[Obstacle, ...] = (), clearance: float = 0.0,
@@ -139,10 +145,10 @@ class CollisionWorld:
         pl = robot.platform
         if pl.size is not None:
             g = fcl.Box(*[float(v) for v in pl.size])
-            self._anchor_trim = END_TRIM
+            self.anchor_trim = END_TRIM
         else:
             g = fcl.Sphere(float(pl.radius))
-            self._anchor_trim = float(pl.radius) + END_TRIM
+            self.anchor_trim = float(pl.radius) + END_TRIM
         self._platform_geom = g
         self._names[id(g)] = "platform"
         self._platform = fcl.CollisionObject(g, fcl.Transform())
@@ -173,19 +179,19 @@ class CollisionWorld:
         self._request = fcl.CollisionRequest(num_max_contacts=1, enable_contact=True)
         self._request_all = fcl.CollisionRequest(num_max_contacts=10000, enable_contact=True)
         # arrays of the compiled broad phase
-        self._obstacle_boxes = obstacle_boxes(obstacles, c) if obstacles else np.zeros((0, 6))
-        self._obstacle_shapes = obstacle_shapes(obstacles, c) if obstacles else np.zeros((0, 9))
-        self._base_reach = np.array([b.radius if b.radius is not None else float(np.max(np.linalg.norm(b.footprint, axis=1)))
+        self.box_table = obstacle_boxes(obstacles, c) if obstacles else np.zeros((0, 6))
+        self.shape_table = obstacle_shapes(obstacles, c) if obstacles else np.zeros((0, 9))
+        self.base_reach = np.array([b.radius if b.radius is not None else float(np.max(np.linalg.norm(b.footprint, axis=1)))
                                      for b in robot.bases])
-        self._base_height = np.array([b.height for b in robot.bases])
-        self._base_exact = np.array([b.radius is not None for b in robot.bases], dtype=np.bool_)
-        self._platform_exact = pl.size is None
+        self.base_height = np.array([b.height for b in robot.bases])
+        self.base_exact = np.array([b.radius is not None for b in robot.bases], dtype=np.bool_)
+        self.platform_exact = pl.size is None
         self._obstacle_names = [f"obstacle:{o.name}" for o in obstacles]
-        self._platform_reach = float(pl.radius) if pl.size is None else 0.5 * float(np.linalg.norm(pl.size))
-        self._cable_r = np.array([0.5 * cb.diameter for cb in robot.cables])
-        self._crossable_matrix = np.zeros((robot.m, robot.m), dtype=np.bool_)
+        self.platform_reach = float(pl.radius) if pl.size is None else 0.5 * float(np.linalg.norm(pl.size))
+        self.cable_radii = np.array([0.5 * cb.diameter for cb in robot.cables])
+        self.crossable_matrix = np.zeros((robot.m, robot.m), dtype=np.bool_)
         for i, k in self._crossable:
-            self._crossable_matrix[i, k] = True
+            self.crossable_matrix[i, k] = True
 
     # ------------------------------------------------------------------ poses
     def _place(self, config: Configuration) -> np.ndarray:
@@ -202,12 +208,12 @@ class CollisionWorld:
         self._platform.setTranslation(pos)
         self.bodies.update()
         for i, (g, obj) in enumerate(zip(self._cable_geoms, self._cable_objs)):
-            length = max(L[i] - END_TRIM - self._anchor_trim, 1e-6)
+            length = max(L[i] - END_TRIM - self.anchor_trim, 1e-6)
             g.lz = float(length)
             g.computeLocalAABB()
             # u points from the anchor b to the exit a
             obj.setQuatRotation(_quat_z_to(u[i]))
-            obj.setTranslation(b[i] + u[i] * (self._anchor_trim + 0.5 * length))
+            obj.setTranslation(b[i] + u[i] * (self.anchor_trim + 0.5 * length))
         self.cables.update()
         return L
 
@@ -306,9 +312,9 @@ class CollisionWorld:
         FCL's narrow phase runs only where a bounding shape meets something."""
         status, j, k = may_collide(
             self.robot.arrays, np.ascontiguousarray(config.platform, dtype=float),
-            np.ascontiguousarray(config.bases, dtype=float), self._base_reach, self._base_height,
-            self._base_exact, self._platform_reach, self._platform_exact, self._cable_r, END_TRIM,
-            self._anchor_trim, self._crossable_matrix, self._obstacle_boxes, self._obstacle_shapes, self.d_min)
+            np.ascontiguousarray(config.bases, dtype=float), self.base_reach, self.base_height,
+            self.base_exact, self.platform_reach, self.platform_exact, self.cable_radii, END_TRIM,
+            self.anchor_trim, self.crossable_matrix, self.box_table, self.shape_table, self.d_min)
         return self.resolve(config, status, j, k)
 
     def resolve(self, config: Configuration, status: int, j: int, k: int) -> Contact | None:

@@ -165,7 +165,7 @@ class ValidityChecker:
         self._reach = self._reaches()
         coords = robot.platform.model.pose_coords
         self._plat_index = (coords.index("x"), coords.index("y") if "y" in coords else -1, coords.index("z"),
-                            float(self.world._platform_reach))
+                            float(self.world.platform_reach))
         self.kernel_args = self._kernel_args()
 
     def _kernel_args(self) -> tuple:
@@ -173,7 +173,7 @@ class ValidityChecker:
         ev, w, ra = self.margin_eval, self.world, self.robot.arrays
         self.zono = zono = bool(ev.zonotope and self._constant_rws)
         if zono:
-            _, wrench_rows, cab, _, rowtab, row_cnt, subsets = ev._zargs
+            _, wrench_rows, cab, _, rowtab, row_cnt, subsets = ev.zonotope_args
         else:  # typed placeholders: the margin is computed in Python
             wrench_rows, cab = np.zeros(1, dtype=np.int64), np.zeros((1, 1))
             rowtab, row_cnt, subsets = np.zeros((1, 1, 4)), np.zeros(1, dtype=np.int64), np.zeros((1, 1), dtype=np.int64)
@@ -181,9 +181,9 @@ class ValidityChecker:
                 np.ascontiguousarray(ra.exit_local, dtype=float), np.ascontiguousarray(ra.anchor_local, dtype=float),
                 self._lmin, self._lmax, zono, wrench_rows, cab, rowtab, row_cnt, subsets,
                 np.ascontiguousarray(self._rws, dtype=float), bool(ev.facets_only), float(self.margin_min),
-                w._base_reach, w._base_height, w._base_exact, float(w._platform_reach), bool(w._platform_exact),
-                w._cable_r, END_TRIM, float(w._anchor_trim), w._crossable_matrix, w._obstacle_boxes,
-                w._obstacle_shapes, float(w.d_min))
+                w.base_reach, w.base_height, w.base_exact, float(w.platform_reach), bool(w.platform_exact),
+                w.cable_radii, END_TRIM, float(w.anchor_trim), w.crossable_matrix, w.box_table,
+                w.shape_table, float(w.d_min))
 
     def resolve(self, code: int, config: Configuration) -> bool:
         """Finish a :func:`classify_config` answer: the margin (when left to Python) and
@@ -330,8 +330,8 @@ class ValidityChecker:
         x = poses[:, ix]
         y = poses[:, iy] if iy >= 0 else np.zeros(len(poses))
         z = poses[:, iz]
-        horiz = np.hypot(bases[:, :, 0] - x[:, None], bases[:, :, 1] - y[:, None]) - self.world._base_reach[None]
-        vert = z[:, None] - self.world._base_height[None]
+        horiz = np.hypot(bases[:, :, 0] - x[:, None], bases[:, :, 1] - y[:, None]) - self.world.base_reach[None]
+        vert = z[:, None] - self.world.base_height[None]
         return np.min(np.maximum(horiz, vert), axis=1, initial=np.inf) - r_plat
 
     def motion_samples(self, c0: Configuration, c1: Configuration, fine: bool = True):

@@ -28,6 +28,12 @@ def _files(out: Path) -> dict[str, bytes]:
     return {f.name: f.read_bytes() for f in runs_dir(out).iterdir()}
 
 
+def stored(out) -> list:
+    """The run records written so far (not planner.atomic's temporary files, which start with a dot)."""
+    d = runs_dir(out)
+    return [f for f in d.glob("*.json") if not f.name.startswith(".")] if d.exists() else []
+
+
 def test_interrupted_benchmark_resumes_without_repeating(tmp_path):
     req = BenchRequest(["planar_2base"], ["RRTConnect", "KPIECE1"], runs=3, times=[0.3])
     out = tmp_path / "b"
@@ -89,7 +95,7 @@ def test_killed_benchmark_process_resumes(tmp_path):
                             stderr=subprocess.DEVNULL)
     try:
         t_end = time.time() + 60
-        while time.time() < t_end and len(list(runs_dir(out).glob("*.json")) if runs_dir(out).exists() else []) < 2:
+        while time.time() < t_end and len(stored(out)) < 2:
             time.sleep(0.05)
         os.kill(proc.pid, signal.SIGKILL)
     finally:

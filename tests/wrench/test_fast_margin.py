@@ -25,8 +25,9 @@ from planner.model.loader import read_toml, resolve_robot_path, robot_from_dict
 from planner.statics.snapshot import statics_at, statics_kernel
 from planner.wrench import capacity_margin, required_wrench_set
 from planner.wrench.aws_hrep import face_info
+from planner.wrench.hsm_zonotope import zonotope_intervals
 from planner.wrench.fast_margin import (MarginEvaluator, capacity_margin_fast, capacity_margins,
-                                        evaluator, zonotope_intervals)
+                                        evaluator)
 from planner.wrench.tension_space import tension_spaces
 
 from planner.studies.nominal import HALF_WIDTHS, NOMINAL, sample_configurations
@@ -69,7 +70,7 @@ def test_zonotope_tables_match_statics(with_bases):
     assert ev.zonotope
     P, B = sample_configurations("mopick", 200, np.random.default_rng(0))
     for k in range(len(P)):
-        ok, W, lo, hi = zonotope_intervals(*ev._zargs[:6], P[k], B[k])
+        ok, W, lo, hi = zonotope_intervals(*ev.zonotope_args[:6], P[k], B[k])
         s = statics_at(robot, Configuration.of(robot, P[k], B[k]), with_bases=with_bases)
         np.testing.assert_allclose(W, s.W, rtol=0, atol=1e-13)
         spaces = tension_spaces(robot, s, with_bases)

@@ -64,7 +64,7 @@ def test_parse_grid(robot_name, text, axes):
 def test_parse_grid_errors(mopick, text, field, words):
     with pytest.raises(InputError) as exc:
         parse_grid(mopick, text)
-    assert exc.value.source == "--grid"
+    assert exc.value.source == "grid"  # mcdpr names it --grid (cli.main.as_flags)
     assert exc.value.field == field
     assert words in exc.value.problem, exc.value.problem
     assert "\n" not in str(exc.value)
@@ -74,7 +74,7 @@ def test_parse_grid_errors(mopick, text, field, words):
 def test_parse_grid_rejects_infinite_ranges(mopick, text):
     with pytest.raises(InputError) as exc:
         parse_grid(mopick, text)
-    assert exc.value.source == "--grid" and exc.value.field == "x"
+    assert exc.value.source == "grid" and exc.value.field == "x"
 
 
 def test_parse_grid_rejects_extra_range_fields(mopick):
