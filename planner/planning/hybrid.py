@@ -15,15 +15,19 @@ iterative) and bounds the whole run's IPOPT solves: they stop ``time_limit`` aft
 hybrid started (seed planning included), so a retry never doubles the budget.
 
 When IPOPT fails from the seed path (e.g. it stops at a point of local infeasibility, or
-runs out of time), the transcription is solved once more from the straight-line guess, if
+runs out of time) and its last iterate is not accepted either
+(:mod:`planner.planning.transcription.accept`: with ``dt`` raised to meet the speed
+limits, the independent check passes; such a path is returned, ``extra["accepted_iterate"]``
+says so), the transcription is solved once more without the seed (from its own guess:
+the straight lines or the floor routes, :mod:`planner.planning.transcription.route`), if
 at least :data:`RETRY_SHARE` of ``time_limit`` is left; ``extra["seed_path"]["retry"]``
 then holds the first attempt's reason and ``extra["initial"]`` which guess the result
 comes from. When that fails too (or there was no time for it), the result is the seed
 path itself, validated again here state by state and edge by edge (the payloads carried
 into and out of each way-point included): status ``exact``, planner ``hybrid``, and
 ``extra["not_optimized"]`` IPOPT's reason; never a failure when the seed path is valid.
-When the seed planner fails, the transcription starts from its default straight-line guess
-and ``extra["seed_path"]`` says why.
+When the seed planner fails, the transcription starts from its own guess and
+``extra["seed_path"]`` says why.
 """
 
 from __future__ import annotations
@@ -34,7 +38,7 @@ from planner.planning.path import Path, path_lengths
 from planner.scenario.model import Scenario
 
 PLANNER_NAME = "hybrid"
-#: the straight-line retry runs only if at least this share of ``time_limit`` is left
+#: the retry without the seed runs only if at least this share of ``time_limit`` is left
 RETRY_SHARE = 0.25
 
 
@@ -86,7 +90,7 @@ def plan_hybrid(scenario: Scenario, seed: int | None = None, time_limit: float |
                 seed_planner: str = "RRTConnect", **options) -> Path:
     """See the module docstring; ``options`` go to the transcription."""
     from planner.planning.multi_segment import plan_scenario
-    from planner.planning.transcription.planner import SUCCESS, plan_transcription
+    from planner.planning.transcription.planner import plan_transcription
 
     if seed_planner in (PLANNER_NAME, "transcription"):
         from planner.errors import InputError
@@ -112,13 +116,13 @@ def plan_hybrid(scenario: Scenario, seed: int | None = None, time_limit: float |
     if left() > 0 or not usable:
         out = plan_transcription(scenario, seed=first.seed, time_limit=time_limit, deadline=deadline,
                                  initial=first if first.ok else None, **options)
-        if first.ok and out.extra.get("ipopt_status") not in SUCCESS:
+        if first.ok and not out.ok:
             seed_info["retry"] = f"from the {first.planner} path: {out.reason}"
             if time_limit is None or left() >= RETRY_SHARE * float(time_limit):
                 out = plan_transcription(scenario, seed=first.seed, time_limit=time_limit, deadline=deadline,
                                          **options)
             else:
-                seed_info["retry"] += f" (no retry from straight lines: {max(left(), 0.0):.1f} s left)"
+                seed_info["retry"] += f" (no retry without the seed: {max(left(), 0.0):.1f} s left)"
     if usable and (out is None or not out.ok):
         why = (f"no time left for IPOPT after the seed planner ({time.perf_counter() - t0:.1f} s of {time_limit} s)"
                if out is None else out.reason.split("; try ")[0])

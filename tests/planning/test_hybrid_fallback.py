@@ -42,8 +42,8 @@ def test_ipopt_failing_everywhere_returns_the_validated_seed(monkeypatch):
     calls = []
 
     def always_fails(scenario, initial=None, **kw):  # a real IPOPT failure: one iteration only
-        calls.append(initial is not None)
-        return real(scenario, initial=initial, **{**kw, "max_iter": 1})
+        calls.append(initial is not None)  # (its last iterate not accepted: see test_transcription_accept.py)
+        return real(scenario, initial=initial, **{**kw, "max_iter": 1, "accept_iterate": False})
 
     monkeypatch.setattr(tp, "plan_transcription", always_fails)
     sc = load_scenario("mopick_experiment")
@@ -70,7 +70,7 @@ def test_no_retry_without_time_left(monkeypatch):
 
     def slow_failure(scenario, initial=None, deadline=None, **kw):
         calls.append(initial is not None)
-        out = real(scenario, initial=initial, deadline=deadline, **{**kw, "max_iter": 1})
+        out = real(scenario, initial=initial, deadline=deadline, **{**kw, "max_iter": 1, "accept_iterate": False})
         time.sleep(max(0.0, deadline - time.perf_counter()) + 0.01)  # as if IPOPT had used the budget
         return out
 
@@ -131,7 +131,7 @@ def test_failures_say_what_to_try():
     sc = load_scenario("mopick_experiment")
     p = plan_transcription(sc, margin_min=8.0)
     assert p.status == "failed" and "try" in p.reason and "--margin-min" in p.reason, p.reason
-    p = plan_transcription(sc, time_limit=0.0)
+    p = plan_transcription(sc, time_limit=0.0, accept_iterate=False)
     assert "User_Requested_Stop" in p.reason and "more time" in p.reason, p.reason
 
 

@@ -195,7 +195,7 @@ def test_failures_report_ipopt_status(solved):
     assert p.status == "failed" and p.extra["ipopt_status"] != "Solve_Succeeded"
     assert p.extra["ipopt_status"] in p.reason and "IPOPT" in p.reason
     assert len(p.states) == 26  # the states are returned for inspection
-    p = plan_transcription(sc, time_limit=0.0)
+    p = plan_transcription(sc, time_limit=0.0, accept_iterate=False)
     assert p.status == "failed" and "User_Requested_Stop" in p.reason
 
 

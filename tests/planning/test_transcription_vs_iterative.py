@@ -71,11 +71,12 @@ def test_margin_dip_between_steps_repaired_or_reported():
     mu_it = DIP_FLOOR
     # pure base-length objective with the margin floor near the iterative path's least margin:
     # the floor binds, and the straight motion between two binding steps dips below it
-    bare = plan_transcription(sc, k3=0.0, k4=1.0, margin_min=mu_it, margin_repairs=0)
+    # (from the thesis' straight-line guess: the case was found there)
+    bare = plan_transcription(sc, k3=0.0, k4=1.0, margin_min=mu_it, margin_repairs=0, guess="straight")
     assert not bare.ok
     assert "edge from step" in bare.reason and "capacity margin" in bare.reason, bare.reason
     assert _least_edge_margins(sc, bare).min() < mu_it - 1e-3
-    fixed = plan_transcription(sc, k3=0.0, k4=1.0, margin_min=mu_it)
+    fixed = plan_transcription(sc, k3=0.0, k4=1.0, margin_min=mu_it, guess="straight")
     assert fixed.ok, fixed.reason
     rounds = fixed.extra["margin_repairs"]
     assert 1 <= len(rounds) <= 3 and all(r["max_deficit"] > 0 for r in rounds)
@@ -93,7 +94,8 @@ def test_hybrid_retries_from_straight_lines_when_ipopt_fails_from_its_seed(monke
     def first_from_seed_fails(scenario, initial=None, **kw):
         # a real IPOPT failure from the seed path: one iteration only
         calls.append(initial is not None)
-        return real(scenario, initial=initial, **({**kw, "max_iter": 1} if initial is not None else kw))
+        return real(scenario, initial=initial, **({**kw, "max_iter": 1, "accept_iterate": False}
+                                                  if initial is not None else kw))
 
     monkeypatch.setattr(tp, "plan_transcription", first_from_seed_fails)
     p = plan_hybrid(load_scenario("mopick_experiment"), seed=1)
@@ -102,7 +104,8 @@ def test_hybrid_retries_from_straight_lines_when_ipopt_fails_from_its_seed(monke
     assert seed["status"] == "exact" and seed["speed_ratio"] > 0
     assert "Maximum_Iterations_Exceeded" in seed["retry"], seed.get("retry")
     assert p.ok and p.planner == "hybrid", p.reason
-    assert p.extra["initial"] == "straight lines" and p.extra["edges_invalid"] == 0
+    # the retry starts from the transcription's own guess (here the floor routes), not the seed
+    assert p.extra["initial"] == p.extra["guess"]["chosen"] and p.extra["edges_invalid"] == 0
 
 
 def test_hybrid_keeps_a_seed_ipopt_accepts(monkeypatch):

@@ -11,6 +11,11 @@ Modules, one job each:
   straight motion between consecutive steps (not only at the steps);
 * :mod:`.problem` - the NLP (SX + ``nlpsol``/IPOPT) and its build cache;
 * :mod:`.initial` - straight-line guesses and warm starts from any path;
+* :mod:`.route` - the floor-routed guess and the choice between it and the straight lines
+  (a departure from the thesis: ``guess="straight"`` keeps the thesis' guess alone);
+* :mod:`.accept` - accepting IPOPT's last iterate when it stops without success, with
+  ``dt`` raised to meet the speed limits and every other limit checked again (a departure:
+  ``accept_iterate=False`` turns it off);
 * :mod:`.check` - the independent check of a solution (numpy, shapely, the fast margin
   evaluator, and the validity checker on every state and every edge);
 * :mod:`.profile` - clamped cubic spline motion profiles (6.4.1.2);

@@ -10,7 +10,11 @@ is ``exact`` only when IPOPT reports success and the independent check passes; o
 states are still returned, so a failure can be inspected).
 
 From a path (``initial``) the timing is first fitted to it so that the NLP starts feasible
-(:mod:`.seed`). Part-obstacle clearance pairs far from the initial guess get no rows
+(:mod:`.seed`). Without one, the guess is the better by the independent check of the
+thesis' straight lines and floor routes round the obstacles (:mod:`.route`; departure from
+the thesis, ``guess="straight"`` for its guess alone). When IPOPT stops without success, its
+last iterate is still returned as ``exact`` if, with ``dt`` raised to meet the speed limits,
+the independent check accepts it (:mod:`.accept`; departure, ``accept_iterate=False``). Part-obstacle clearance pairs far from the initial guess get no rows
 (:func:`planner.planning.transcription.clearance.active_pairs`, when that leaves out at
 least half of them); the pairs a solution comes near are added and the program re-solved.
 """
@@ -26,6 +30,8 @@ from planner.errors import InputError
 from planner.model.config import Configuration
 from planner.planning.path import Path, PathState
 from planner.planning.transcription import problem as pb
+from planner.planning.transcription.accept import refit_iterate
+from planner.planning.transcription.route import choose_guess
 from planner.planning.transcription.check import check_states
 from planner.planning.transcription import clearance as clr
 from planner.planning.transcription.initial import decision_vector, default_initial, fill_directions, state_of
@@ -46,7 +52,11 @@ OBJECTIVE = "-k3 sum mu + k4 sum |base step|^2"
 MARGIN_REPAIRS = 3
 #: keyword arguments of :func:`plan_transcription` that are not settings (the rest go to
 #: :func:`planner.planning.transcription.settings.resolve`)
-RUN_KEYWORDS = ("margin_repairs", "progress", "progress_every", "fit_seed", "deadline", "active_distance")
+RUN_KEYWORDS = ("margin_repairs", "progress", "progress_every", "fit_seed", "deadline", "active_distance",
+                "accept_iterate", "guess")
+#: initial guesses without a path (:mod:`.route`): the thesis' straight lines, the floor routes,
+#: or the better of the two by the independent check
+GUESSES = ("straight", "routed", "best")
 #: [m] a part-obstacle pair gets rows over a step interval only where a lower bound of its
 #: slack there is below this (:func:`planner.planning.transcription.clearance.active_pairs`)
 ACTIVE_DISTANCE = 1.0
@@ -175,7 +185,8 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
                        initial: Path | None = None, margin_repairs: int = MARGIN_REPAIRS,
                        progress: Callable[[int, float, float], None] | None = None, progress_every: float = 5.0,
                        fit_seed: bool = True, deadline: float | None = None,
-                       active_distance: float | None = ACTIVE_DISTANCE, **options) -> Path:
+                       active_distance: float | None = ACTIVE_DISTANCE, accept_iterate: bool = True,
+                       guess: str = "best", **options) -> Path:
     """Plan ``scenario`` by direct transcription (see the module docstring).
 
     ``seed`` is recorded only (the method is deterministic); ``time_limit`` [s] bounds
@@ -205,24 +216,38 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
     ``extra["seed_fit"]``). ``extra["start_violation"]`` says how far the NLP's start
     point is from feasible (:func:`start_violation`) and ``extra["inf_pr0"]`` IPOPT's
     primal infeasibility at its iteration 0 (after its push of the start into the
-    bounds' interior). A failure's reason ends with what to try (:func:`advice`)."""
+    bounds' interior). A failure's reason ends with what to try (:func:`advice`).
+
+    With ``accept_iterate`` (default; a departure from a plain transcription, see
+    :mod:`planner.planning.transcription.accept`), when IPOPT stops without success its
+    last iterate is checked again with ``dt`` raised to meet the speed limits, and
+    returned as ``exact`` if every other limit holds (``extra["accepted_iterate"]``:
+    IPOPT's status, the old and new ``dt``); ``ipopt_status`` stays IPOPT's."""
     t_start = time.perf_counter()
     if not (isinstance(margin_repairs, int) and not isinstance(margin_repairs, bool) and margin_repairs >= 0):
         raise InputError("plan_transcription", "margin_repairs", f"must be an integer >= 0, got {margin_repairs!r}")
+    if accept_iterate not in (True, False, 0, 1):
+        raise InputError("plan_transcription", "accept_iterate", f"must be true or false (1 or 0), got {accept_iterate!r}")
     st = resolve(scenario, **options)
     robot = scenario.robot
     fit_info = None
+    table = scenario.transcription
+    fixed = set(options) | ({f for f in ("waypoint_steps", "platform_z", "profile_time")
+                             if getattr(table, f) is not None} if table is not None else set())
+    if guess not in GUESSES:
+        raise InputError("plan_transcription", "guess", f"must be one of {', '.join(GUESSES)}, got {guess!r}")
+    guess_info = None
     if initial is not None and fit_seed:
-        table = scenario.transcription
-        fixed = set(options) | ({f for f in ("waypoint_steps", "platform_z", "profile_time")
-                                 if getattr(table, f) is not None} if table is not None else set())
         st, X0, fit_info = fit_to_seed(scenario, st, initial, fixed)
+    elif initial is None and guess != "straight":
+        st, X0, guess_info = choose_guess(scenario, st, fixed, guess)
     seg = st.segment_of_step()
     rws = step_rws(scenario, seg, st.waypoint_steps)
     q = rws.shape[1]
     if initial is None:
-        X0 = default_initial(scenario, st.steps, st.waypoint_steps)
-        init_kind = "straight lines"
+        if guess_info is None:
+            X0 = default_initial(scenario, st.steps, st.waypoint_steps)
+        init_kind = "straight lines" if guess_info is None else guess_info["chosen"]
     else:
         if fit_info is None:
             from planner.planning.transcription.initial import initial_from_path
@@ -301,6 +326,14 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
         w0 = np.clip(w, lbx, ubx)
         resolve_kind = "repair"
     sol, status, last_iters, w, P, B, epi, report = kept
+    accepted = None
+    if accept_iterate and status not in SUCCESS:
+        st_fit, refit, accepted = refit_iterate(scenario, st, P, B, rws, "profile_time" in fixed)
+        if refit.ok:
+            st, report = st_fit, refit
+            accepted = {"ipopt_status": status, "iterations": last_iters, **accepted}
+        else:
+            accepted = None
     mu = report.margins
     states = []
     for e in range(st.steps):
@@ -310,7 +343,7 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
         except Exception as exc:  # noqa: BLE001 - naming must not lose the path
             binding = f"? ({type(exc).__name__})"
         states.append(PathState(P[e].copy(), B[e].copy(), float(mu[e]), binding, int(seg[e])))
-    ok = status in SUCCESS and report.ok
+    ok = (status in SUCCESS or accepted is not None) and report.ok
     if ok:
         reason = ""
     elif status not in SUCCESS:
@@ -337,7 +370,8 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
         "clearance_pairs": {"items": len(items), "distance": active_distance,
                             "active": None if active is None else int(active.sum()),
                             "of": len(items) * (st.steps - 1)},
-        "start_violation": violation, "inf_pr0": inf_pr0, "seed_fit": fit_info,
+        "start_violation": violation, "inf_pr0": inf_pr0, "seed_fit": fit_info, "accepted_iterate": accepted,
+        "guess": guess_info,
     }
     return Path(robot=robot.name, scenario=scenario.name, planner="transcription", seed=seed,
                 planning_time=total, status="exact" if ok else "failed", reason=reason,
