@@ -4,7 +4,7 @@ TOML values and routed to the planner that takes them.
 - ``transcription`` and ``hybrid``: fields of the scenario's ``[transcription]`` table
   (``k3``, ``k4``, ``steps``, ``waypoint_steps``, ``dt``, ...; validated as in a scenario
   file) and the solver's ``tol``, ``max_iter``, ``margin_repairs``, ``active_distance``,
-  ``accept_iterate`` (0 or 1), ``guess`` (``"straight"``, ``"routed"`` or ``"best"``);
+  ``accept_iterate`` (0 or 1);
 - ``iterative``: the fields of :class:`planner.planning.iterative.IterativeOptions`;
 - OMPL planners take none (their settings are ``--time``, ``--objective``, ``--seed``).
 """
@@ -21,8 +21,6 @@ from planner.scenario.model import Scenario
 #: solver options of the transcription (and hybrid) planner: name -> (type, least value, largest value)
 SOLVER_OPTIONS = {"tol": (float, 0.0, 1.0), "max_iter": (int, 1, 2 ** 31 - 1), "margin_repairs": (int, 0, 100),
                   "active_distance": (float, 0.0, 1e3), "accept_iterate": (int, 0, 1)}
-#: solver options of the transcription (and hybrid) planner that take one of a few words
-SOLVER_CHOICES = {"guess": ("straight", "routed", "best")}
 TABLE_PLANNERS = ("transcription", "hybrid")
 
 
@@ -57,15 +55,9 @@ def apply(scenario: Scenario, planner: str, options: dict) -> tuple[Scenario, di
         for k, v in options.items():
             if k in fields:
                 continue
-            if k in SOLVER_CHOICES:
-                if v not in SOLVER_CHOICES[k]:
-                    raise InputError("--set", k, f"must be one of {', '.join(map(repr, SOLVER_CHOICES[k]))} "
-                                     f"(a quoted string), got {v!r}")
-                kwargs[k] = v
-                continue
             if k not in SOLVER_OPTIONS:
                 raise InputError("--set", k, f"unknown option of the {planner} planner; choose from "
-                                 f"{', '.join(sorted(fields | set(SOLVER_OPTIONS) | set(SOLVER_CHOICES)))}")
+                                 f"{', '.join(sorted(fields | set(SOLVER_OPTIONS)))}")
             kind, least, most = SOLVER_OPTIONS[k]
             ok = (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
                   and (kind is float or isinstance(v, int)) and (v > least if kind is float else v >= least)

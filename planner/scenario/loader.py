@@ -97,6 +97,7 @@ class TranscriptionSpec(_Spec):
     platform_speed: Positive | None = None
     platform_z: tuple[Finite, Finite] | None = None
     profile_time: Positive | None = None
+    guess: Literal["straight", "routed", "best"] | None = None
 
     @field_validator("waypoint_steps")
     @classmethod
@@ -201,7 +202,7 @@ def _transcription(t: TranscriptionSpec | None, n_waypoints: int, source: str) -
     return TranscriptionSettings(steps, ws, float(t.step_length), float(t.dt), float(t.k3), float(t.k4),
                                  None if t.base_speed is None else float(t.base_speed),
                                  None if t.platform_speed is None else float(t.platform_speed), z,
-                                 None if t.profile_time is None else float(t.profile_time))
+                                 None if t.profile_time is None else float(t.profile_time), t.guess)
 
 
 def _configuration(robot, platform, bases, source: str, where: str) -> Configuration:

@@ -87,7 +87,10 @@ class TranscriptionSettings(ValueEquality):
     ``base_speed`` and ``platform_speed`` [m/s] bounds (default: each base's own speed;
     the smallest cable speed), ``platform_z`` [lo, hi] [m] the platform's height range
     (default: the range of the start and way-point heights), ``profile_time`` [s]
-    duration of the clamped-spline motion profile (default (N - 1) dt)."""
+    duration of the clamped-spline motion profile (default (N - 1) dt), ``guess`` the initial
+    guess without a seed path (``straight``: the thesis' straight lines; ``routed``: floor
+    routes round the obstacles; ``best``, the default: the one the independent check finds
+    nearer to valid; :mod:`planner.planning.transcription.route`)."""
 
     steps: int | None = None
     waypoint_steps: tuple[int, ...] | None = None
@@ -99,6 +102,7 @@ class TranscriptionSettings(ValueEquality):
     platform_speed: float | None = None
     platform_z: tuple[float, float] | None = None
     profile_time: float | None = None
+    guess: str | None = None
 
 
 @dataclass(frozen=True, eq=False)

@@ -41,8 +41,8 @@ def test_transcription_fields_go_to_the_table_and_solver_options_to_kwargs():
     assert sc.transcription.k4 == 0.6  # the loaded scenario is not changed
     out, kw = apply(sc, "hybrid", {"k3": 0.0})
     assert out.transcription.k3 == 0.0 and kw == {}
-    _, kw = apply(sc, "transcription", {"guess": "straight", "accept_iterate": 0})
-    assert kw == {"guess": "straight", "accept_iterate": 0}
+    out, kw = apply(sc, "transcription", {"guess": "routed", "accept_iterate": 0})
+    assert out.transcription.guess == "routed" and kw == {"accept_iterate": 0}
 
 
 @pytest.mark.parametrize("opts, words", [
@@ -55,8 +55,7 @@ def test_transcription_fields_go_to_the_table_and_solver_options_to_kwargs():
     ({"tol": -1e-6}, ["tol", "number in (0, 1]"]),
     ({"margin_repairs": 1.5}, ["margin_repairs", "integer from 0 to 100"]),
     ({"accept_iterate": 2}, ["accept_iterate", "integer from 0 to 1"]),
-    ({"guess": "curved"}, ["guess", "'straight', 'routed', 'best'"]),
-    ({"guess": 1}, ["guess", "quoted string"]),
+    ({"guess": "curved"}, ["transcription.guess", "'straight'", "'routed'", "'best'"]),
 ])
 def test_transcription_option_errors(opts, words):
     with pytest.raises(InputError) as exc:

@@ -3,7 +3,8 @@ every base's route stays outside every obstacle inflated by its radius and the c
 the platform reaches each way-point, and the planner starts from the routes when the
 independent check finds them nearer to valid than the straight lines (on mopick_test the
 straight lines drive the bases through the boxes; the routes do not), keeping the straight
-lines on a tie; ``guess="straight"`` is the thesis' guess alone."""
+lines on a tie; ``guess="straight"`` (mopick_test's own ``[transcription]`` setting, the
+thesis' reproduction) is the thesis' guess alone."""
 
 from __future__ import annotations
 
@@ -40,8 +41,9 @@ def test_the_planner_starts_from_the_routes_when_they_are_nearer_to_valid():
     no row or bound is violated by more than IPOPT's push into the bounds; from the straight
     lines (the old start) the clearance rows are violated by decimetres."""
     sc = load_scenario("mopick_test")
-    routed = plan_transcription(sc, time_limit=0.0, accept_iterate=False)
-    straight = plan_transcription(sc, time_limit=0.0, accept_iterate=False, guess="straight")
+    assert sc.transcription.guess == "straight"
+    routed = plan_transcription(sc, time_limit=0.0, accept_iterate=False, guess="best")
+    straight = plan_transcription(sc, time_limit=0.0, accept_iterate=False)  # the scenario's setting
     g = routed.extra["guess"]
     assert g["chosen"] == "floor routes" == routed.extra["initial"]
     assert g["scores"]["floor routes"] < g["scores"]["straight lines"]
@@ -57,7 +59,7 @@ def test_a_tie_keeps_the_straight_lines():
 
     sc = load_scenario("mopick_test")
     free = replace(sc, obstacles=())
-    p = plan_transcription(free, time_limit=0.0, accept_iterate=False)
+    p = plan_transcription(free, time_limit=0.0, accept_iterate=False, guess="best")
     g = p.extra["guess"]
     assert g["scores"]["straight lines"] == pytest.approx(g["scores"]["floor routes"], abs=1e-9)
     assert g["chosen"] == "straight lines" and p.extra["waypoint_steps"] == list(sc.transcription.waypoint_steps)

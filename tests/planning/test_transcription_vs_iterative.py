@@ -104,8 +104,8 @@ def test_hybrid_retries_from_straight_lines_when_ipopt_fails_from_its_seed(monke
     assert seed["status"] == "exact" and seed["speed_ratio"] > 0
     assert "Maximum_Iterations_Exceeded" in seed["retry"], seed.get("retry")
     assert p.ok and p.planner == "hybrid", p.reason
-    # the retry starts from the transcription's own guess (here the floor routes), not the seed
-    assert p.extra["initial"] == p.extra["guess"]["chosen"] and p.extra["edges_invalid"] == 0
+    # the retry starts from the transcription's own guess (mopick_experiment: the thesis' straight lines)
+    assert p.extra["initial"] == "straight lines" and p.extra["edges_invalid"] == 0
 
 
 def test_hybrid_keeps_a_seed_ipopt_accepts(monkeypatch):

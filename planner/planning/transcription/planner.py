@@ -10,11 +10,13 @@ is ``exact`` only when IPOPT reports success and the independent check passes; o
 states are still returned, so a failure can be inspected).
 
 From a path (``initial``) the timing is first fitted to it so that the NLP starts feasible
-(:mod:`.seed`). Without one, the guess is the better by the independent check of the
-thesis' straight lines and floor routes round the obstacles (:mod:`.route`; departure from
-the thesis, ``guess="straight"`` for its guess alone). When IPOPT stops without success, its
-last iterate is still returned as ``exact`` if, with ``dt`` raised to meet the speed limits,
-the independent check accepts it (:mod:`.accept`; departure, ``accept_iterate=False``). Part-obstacle clearance pairs far from the initial guess get no rows
+(:mod:`.seed`). Without one, the guess is by default the better by the independent check of
+the thesis' straight lines and floor routes round the obstacles (:mod:`.route`; a departure
+from the thesis: ``[transcription] guess = "straight"`` or ``guess="straight"`` for its guess
+alone). When IPOPT stops without success, its last iterate is still returned as ``exact``
+if, with ``dt`` raised to meet the speed limits, the independent check accepts it
+(:mod:`.accept`; a departure, ``accept_iterate=False`` turns it off). Part-obstacle
+clearance pairs far from the initial guess get no rows
 (:func:`planner.planning.transcription.clearance.active_pairs`, when that leaves out at
 least half of them); the pairs a solution comes near are added and the program re-solved.
 """
@@ -53,9 +55,9 @@ MARGIN_REPAIRS = 3
 #: keyword arguments of :func:`plan_transcription` that are not settings (the rest go to
 #: :func:`planner.planning.transcription.settings.resolve`)
 RUN_KEYWORDS = ("margin_repairs", "progress", "progress_every", "fit_seed", "deadline", "active_distance",
-                "accept_iterate", "guess")
-#: initial guesses without a path (:mod:`.route`): the thesis' straight lines, the floor routes,
-#: or the better of the two by the independent check
+                "accept_iterate")
+#: initial guesses without a path (``[transcription] guess``, :mod:`.route`): the thesis'
+#: straight lines, the floor routes, or the better of the two by the independent check (default)
 GUESSES = ("straight", "routed", "best")
 #: [m] a part-obstacle pair gets rows over a step interval only where a lower bound of its
 #: slack there is below this (:func:`planner.planning.transcription.clearance.active_pairs`)
@@ -186,13 +188,13 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
                        progress: Callable[[int, float, float], None] | None = None, progress_every: float = 5.0,
                        fit_seed: bool = True, deadline: float | None = None,
                        active_distance: float | None = ACTIVE_DISTANCE, accept_iterate: bool = True,
-                       guess: str = "best", **options) -> Path:
+                       **options) -> Path:
     """Plan ``scenario`` by direct transcription (see the module docstring).
 
     ``seed`` is recorded only (the method is deterministic); ``time_limit`` [s] bounds
     IPOPT's wall time (None: no limit besides ``max_iter``); ``initial`` a path to warm
     start from (resampled by :func:`initial_from_path`; default the straight-line guess);
-    ``options`` override the scenario's ``[transcription]`` settings (see
+    ``options`` override the scenario's ``[transcription]`` settings (``guess`` among them; see
     :func:`planner.planning.transcription.settings.resolve`). ``extra`` holds
     ``ipopt_status``, ``iterations``, ``build_time``, ``solve_time``, ``total_time``,
     ``cache_hit``, ``objective``, ``dt``, ``step_times``, ``waypoint_steps``, the
@@ -234,6 +236,7 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
     table = scenario.transcription
     fixed = set(options) | ({f for f in ("waypoint_steps", "platform_z", "profile_time")
                              if getattr(table, f) is not None} if table is not None else set())
+    guess = options.get("guess", table.guess if table is not None else None) or "best"
     if guess not in GUESSES:
         raise InputError("plan_transcription", "guess", f"must be one of {', '.join(GUESSES)}, got {guess!r}")
     guess_info = None
