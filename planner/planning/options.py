@@ -28,7 +28,7 @@ from planner.scenario.model import Scenario
 
 #: solver options of the transcription (and hybrid) planner: name -> (type, least value, largest value)
 SOLVER_OPTIONS = {"tol": (float, 0.0, 1.0), "max_iter": (int, 1, 2 ** 31 - 1), "margin_repairs": (int, 0, 100),
-                  "active_distance": (float, 0.0, 1e3)}
+                  "active_distance": (float, 0.0, 1e3), "accept_iterate": (int, 0, 1)}
 
 
 @dataclass(frozen=True)
@@ -36,13 +36,15 @@ class TranscriptionOptions:
     """Options of the transcription planner beyond the scenario's ``[transcription]`` table:
     IPOPT's ``tol`` and ``max_iter``, ``margin_repairs`` (re-solves raising the floors of
     steps whose margin dips between them), ``active_distance`` [m] (pairs farther than this
-    at the guess get no rows); None: the planner's default. ``progress(iteration,
+    at the guess get no rows), ``accept_iterate`` (1: at IPOPT's stop, keep its last iterate
+    when the independent check accepts it); None: the planner's default. ``progress(iteration,
     objective, seconds)`` is called every few seconds of IPOPT's run."""
 
     tol: float | None = None
     max_iter: int | None = None
     margin_repairs: int | None = None
     active_distance: float | None = None
+    accept_iterate: int | None = None
     progress: Callable[[int, float, float], None] | None = None
 
     def keywords(self) -> dict:
