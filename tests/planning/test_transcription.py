@@ -33,7 +33,8 @@ from planner.statics.snapshot import statics_at
 from planner.wrench.aws_hrep import aws_facets
 from planner.wrench.capacity_margin import required_wrench_set
 from planner.wrench.tension_space import tension_spaces
-from planner.wrench.fast_margin import evaluator, zonotope_intervals
+from planner.wrench.fast_margin import evaluator
+from planner.wrench.hsm_zonotope import zonotope_intervals
 
 #: IPOPT's tolerance (the planner's default ``tol``)
 TOL = 1e-6
