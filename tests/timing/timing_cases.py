@@ -56,7 +56,7 @@ def cli(module, argv: list[str]) -> tuple[int, str, str]:
     import contextlib
     import io
 
-    from planner.cli.main import OneLineParser
+    from planner.cli.main import OneLineParser, as_flags
     from planner.errors import InputError
 
     parser = OneLineParser(prog="mcdpr")
@@ -68,7 +68,7 @@ def cli(module, argv: list[str]) -> tuple[int, str, str]:
             args = parser.parse_args(argv)
             rc = int(args.func(args) or 0)
         except InputError as exc:
-            print(f"mcdpr {argv[0]}: error: {exc}", file=sys.stderr)
+            print(f"mcdpr {argv[0]}: error: {as_flags(exc)}", file=sys.stderr)  # as cli.main prints it
             rc = 2
         except SystemExit as exc:
             rc = int(exc.code or 0)
