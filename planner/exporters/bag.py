@@ -22,7 +22,11 @@ from planner.exporters.ros import controller_groups, header, joint_arrays, ros_j
 from planner.model.robot import Robot
 
 NAMESPACE = "/mcdpr"
-BAG_VERSION = 9  # rosbag2 metadata version (rosbags writes 8 or 9; not checked against a real Humble ros2 bag)
+#: rosbag2 metadata version. 8, not rosbags' latest 9: version 9 writes
+#: ``offered_qos_profiles`` as a YAML list, which ROS 2 Humble's reader
+#: (rosbag2_storage/metadata_io.cpp, ``as<std::string>()``) rejects with "bad conversion";
+#: version 8 writes it as a string, which Humble, Iron and Jazzy read
+BAG_VERSION = 8
 
 
 def typestore():
@@ -46,8 +50,12 @@ def write_bag(robot: Robot, samples, target, effort: str = "none", frame_id: str
     from rosbags.rosbag2 import StoragePlugin, Writer
 
     target = Path(target)
-    tmp = target.with_name(f".{target.name}.tmp{os.getpid()}")
-    shutil.rmtree(tmp, ignore_errors=True)
+    # rosbags names the storage file after the bag directory: build the bag as
+    # <hidden dir>/<target name> so the file is <target name>.mcap once moved
+    work = target.with_name(f".{target.name}.tmp{os.getpid()}")
+    shutil.rmtree(work, ignore_errors=True)
+    work.mkdir(parents=True)
+    tmp = work / target.name
     ts = typestore()
     T = ts.types
     names = ros_joint_names(robot)
@@ -80,7 +88,7 @@ def write_bag(robot: Robot, samples, target, effort: str = "none", frame_id: str
         os.replace(tmp, target)
         shutil.rmtree(old, ignore_errors=True)
     finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+        shutil.rmtree(work, ignore_errors=True)
     return target
 
 

@@ -129,3 +129,95 @@ def test_send_trajectory_builds_the_goal_with_rosbags_types(files):
     # the rclpy-side call (lists for sequences) builds the same goal
     goal = follow_joint_trajectory_goal(bag[topic][0][1], Goal, ts.types, seq=list)
     assert goal.trajectory.points[0].positions == list(sent.points[0].positions)
+
+
+# ROS 2 Humble's rosbag2 reads metadata.yaml with yaml-cpp as in
+# rosbag2_storage/src/rosbag2_storage/metadata_io.cpp on the humble branch (checked at
+# ros2/rosbag2 0.15.x): each field is read with ``as<T>()``, which throws "bad conversion"
+# on a node of another kind. The rules below are those reads, field by field.
+def _humble_reads(meta: dict) -> list[str]:
+    problems = []
+
+    def scalar(node, what, kind):
+        if isinstance(node, (dict, list)) or node is None:
+            problems.append(f"{what}: as<{kind}>() of a {type(node).__name__}")
+        elif kind == "int" and not isinstance(node, int):
+            problems.append(f"{what}: as<int>() of {node!r}")
+        elif kind == "string" and not isinstance(node, (str, int, float, bool)):
+            problems.append(f"{what}: as<string>() of {node!r}")
+
+    info = meta.get("rosbag2_bagfile_information")
+    if not isinstance(info, dict):
+        return ["no rosbag2_bagfile_information map"]
+    version = info.get("version")
+    scalar(version, "version", "int")
+    scalar(info.get("storage_identifier"), "storage_identifier", "string")
+    for key in ("duration",):
+        scalar((info.get(key) or {}).get("nanoseconds"), f"{key}.nanoseconds", "int")
+    scalar((info.get("starting_time") or {}).get("nanoseconds_since_epoch"), "starting_time", "int")
+    scalar(info.get("message_count"), "message_count", "int")
+    for k, t in enumerate(info.get("topics_with_message_count") or []):
+        tm = t.get("topic_metadata") or {}
+        for f in ("name", "type", "serialization_format"):
+            scalar(tm.get(f), f"topics[{k}].{f}", "string")
+        if isinstance(version, int) and version >= 4:
+            scalar(tm.get("offered_qos_profiles"), f"topics[{k}].offered_qos_profiles", "string")
+        scalar(t.get("message_count"), f"topics[{k}].message_count", "int")
+    if not isinstance(info.get("relative_file_paths"), list):
+        problems.append("relative_file_paths: not a sequence")
+    if isinstance(version, int) and version >= 3:
+        scalar(info.get("compression_format"), "compression_format", "string")
+        scalar(info.get("compression_mode"), "compression_mode", "string")
+    if isinstance(version, int) and version >= 5:
+        for k, f in enumerate(info.get("files") or []):
+            scalar(f.get("path"), f"files[{k}].path", "string")
+            scalar(f.get("message_count"), f"files[{k}].message_count", "int")
+    return problems
+
+
+def test_bag_metadata_reads_in_ros2_humble(files):
+    import yaml
+
+    meta = yaml.safe_load((files["bag"] / "metadata.yaml").read_text())
+    assert _humble_reads(meta) == []
+    info = meta["rosbag2_bagfile_information"]
+    assert info["storage_identifier"] == "mcap"
+    # the storage file is named after the bag and is where the metadata says
+    assert info["relative_file_paths"] == [f"{files['bag'].name}.mcap"]
+    assert (files["bag"] / info["relative_file_paths"][0]).is_file()
+    # the check itself rejects what rosbags' metadata version 9 writes (a QoS list)
+    bad = {"rosbag2_bagfile_information": dict(info, version=9, topics_with_message_count=[
+        {"message_count": 1, "topic_metadata": dict(info["topics_with_message_count"][0]["topic_metadata"],
+                                                   offered_qos_profiles=[])}])}
+    assert any("offered_qos_profiles" in p for p in _humble_reads(bad))
+
+
+def test_bag_decodes_with_foxglove_mcap_reader(files):
+    """Foxglove's own MCAP reader and ROS 2 decoder (``mcap``, ``mcap-ros2-support``) read
+    every message from the schemas in the file, equal to what rosbags reads."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    (mcap_file,) = files["bag"].glob("*.mcap")
+    bag = read_bag(files["bag"])
+    seen: dict[str, list] = {}
+    with mcap_file.open("rb") as fh:
+        reader = make_reader(fh, decoder_factories=[DecoderFactory()])
+        assert reader.get_header().profile == "ros2"
+        for schema, channel, message, decoded in reader.iter_decoded_messages():
+            assert schema.encoding == "ros2msg" and channel.message_encoding == "cdr"
+            assert isinstance(channel.metadata.get("offered_qos_profiles"), str)
+            seen.setdefault(channel.topic, []).append((message.log_time, decoded))
+    assert {k: len(v) for k, v in seen.items()} == {k: len(v) for k, v in bag.items()}
+    for (t1, js1), (t2, js2) in zip(seen["/mcdpr/tensions"], bag["/mcdpr/tensions"]):
+        assert t1 == t2
+        assert list(js1.name) == list(js2.name)
+        np.testing.assert_array_equal(js1.effort, js2.effort)
+    for (_, m1), (_, m2) in zip(seen["/mcdpr/margin"], bag["/mcdpr/margin"]):
+        assert m1.data == m2.data
+    for topic in bag_topics(scenario().robot):
+        if topic.endswith("joint_trajectory"):
+            (_, a), = seen[topic]
+            (_, b), = bag[topic]
+            assert list(a.joint_names) == list(b.joint_names) and len(a.points) == len(b.points)
+            np.testing.assert_array_equal(a.points[-1].positions, b.points[-1].positions)
