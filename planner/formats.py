@@ -71,3 +71,13 @@ BENCH_RUN = Format("mcdpr-bench-run", 1, "a benchmark run record")
 BENCH_MANIFEST = Format("mcdpr-bench", 1, "a benchmark manifest")
 #: a benchmark's environment.json (planner.bench.runner)
 BENCH_ENVIRONMENT = Format("mcdpr-bench-environment", 1, "a benchmark environment")
+#: ``mcdpr verify --json`` (planner.verification.checker.VerificationReport.to_dict)
+VERIFICATION = Format("mcdpr-verification", 1, "a verification report")
+#: ``mcdpr tda --json``
+TDA_RESULT = Format("mcdpr-tda", 1, "a tension distribution result")
+#: ``mcdpr margin --json``
+MARGIN_RESULT = Format("mcdpr-margin", 1, "a capacity margin result")
+#: summary.json of ``mcdpr redundancy`` (planner.redundancy.report)
+REDUNDANCY_SUMMARY = Format("mcdpr-redundancy", 1, "a redundancy study summary")
+#: summary.json of ``mcdpr study tda`` (planner.studies.tda_study)
+TDA_STUDY = Format("mcdpr-tda-study", 1, "a TDA study summary")

@@ -158,7 +158,7 @@ def _run(spec: RunSpec, rec: dict) -> None:
                        trajectory_problem=tr.problem, timing_note=tr.note, timing_time=tr.time)
         rec["metrics_time"] = time.perf_counter() - t1
     rec["solved"] = metrics.counts_as_solved(rec)
-    rec["failure"] = metrics.failure_category(path.status, path.reason, rec["verified"], rec["trajectory_verified"],
+    rec["failure"] = metrics.failure_category(path.status, path.failure, rec["verified"], rec["trajectory_verified"],
                                               rec["trajectory_failure"].startswith("timing failed"))
     if spec.save_path:
         rec["path"] = path.to_dict()  # the driver writes it (workers may be other machines)

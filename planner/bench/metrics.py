@@ -14,7 +14,6 @@ from __future__ import annotations
 
 from planner.planning.path import Lengths, Path
 from planner.planning.path import path_lengths as lengths_of
-from planner.planning.result import reason_category
 from planner.scenario.model import Scenario
 
 
@@ -33,10 +32,10 @@ FAILURES = ("none", "time limit", "invalid start", "no valid goal layout", "not 
 #: OMPL PlannerStatus values (ompl::base::PlannerStatus::StatusType) used for the runs
 STATUS_EXACT, STATUS_TIMEOUT, STATUS_INVALID_START, STATUS_INVALID_GOAL, STATUS_CRASH, STATUS_UNKNOWN = 6, 4, 1, 2, 7, 0
 
-def failure_category(status: str, reason: str, verified: bool | None, trajectory_verified: bool | None = None,
+def failure_category(status: str, failure: str, verified: bool | None, trajectory_verified: bool | None = None,
                      timing_failed: bool = False) -> str:
-    """One of :data:`FAILURES` for a run (``status`` exact/failed/error, ``reason`` the
-    planner's text, ``verified`` the path re-check's verdict; with timing, ``timing_failed``
+    """One of :data:`FAILURES` for a run (``status`` exact/failed/error, ``failure`` the kind
+    of failure the planner reported (:class:`planner.planning.failure.Failure`), ``verified`` the path re-check's verdict; with timing, ``timing_failed``
     the path could not be timed and ``trajectory_verified`` the verifier's verdict on the
     trajectory). The first failure along planner, re-check, timing, verification is named."""
     if status == "error":
@@ -51,7 +50,7 @@ def failure_category(status: str, reason: str, verified: bool | None, trajectory
         if trajectory_verified is False:
             return "trajectory failed verification"
         return "none"
-    return reason_category(reason)
+    return failure or "other"
 
 
 def counts_as_solved(record: dict) -> bool:

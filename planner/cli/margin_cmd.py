@@ -12,7 +12,7 @@ import numpy as np
 from planner.atomic import write_text_atomic
 from planner.cli.tda_cmd import add_configuration_arguments, configuration_from_args
 from planner.errors import InputError
-from planner.formats import WORKSPACE
+from planner.formats import MARGIN_RESULT, WORKSPACE
 from planner.model.config import Configuration, parse_bases, parse_numbers
 from planner.model.loader import load_robot
 
@@ -105,7 +105,7 @@ def run_margin(args) -> int:
         nu_fixed = twist_margin(robot, config, rts, moving_bases=False)
     if args.json:
         print(json.dumps({
-            "robot": robot.name, "margin": res.margin, "margin_cdpr": res.margin_cdpr,
+            **MARGIN_RESULT.stamp(), "robot": robot.name, "margin": res.margin, "margin_cdpr": res.margin_cdpr,
             "binding": ", ".join(res.binding), "binding_constraints": list(res.binding),
             "binding_cdpr": list(res.binding_cdpr),
             "binding_normal": None if res.normal is None else res.normal.tolist(),

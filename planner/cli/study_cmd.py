@@ -24,7 +24,7 @@ def run(args) -> int:
         raise InputError("--samples", "", f"need at least 2 samples, got {args.samples}")
     out = args.out or f"results/{args.name}_study"
     summary = run_study(out, samples=args.samples)
-    for key, s in summary.items():
+    for key, s in summary["cases"].items():
         for kind in ("cdpr", "mcdpr"):
             k = s[kind]
             print(f"{key:<20} {kind:<6} feasible {100 * k['feasible_fraction']:5.1f}%  "

@@ -9,6 +9,7 @@ import math
 import numpy as np
 
 from planner.errors import InputError
+from planner.formats import TDA_RESULT
 
 # the analysis modules are imported where they are used: every mcdpr command builds its
 # parser from this module, and most never compute a tension distribution
@@ -84,6 +85,7 @@ def run(args) -> int:
     zn = s.zmp_normalized(d.tensions) if d.feasible else None
     if args.json:
         out = {
+            **TDA_RESULT.stamp(),
             "robot": robot.name,
             "feasible": d.feasible,
             "tensions": None if not d.feasible else [float(v) for v in d.tensions],

@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 
 from planner.errors import InputError
+from planner.formats import VERIFICATION
 
 
 def register(sub) -> None:
@@ -34,7 +35,7 @@ def run(args) -> int:
     sc = scenario_for(args.trajectory, args.scenario)
     rep = verify_file(args.trajectory, sc, VerifyOptions(substeps=args.substeps))
     if args.json:
-        print(json.dumps(rep.to_dict(), indent=1))
+        print(json.dumps({**VERIFICATION.stamp(), **rep.to_dict()}, indent=1))
     else:
         if rep.ok:
             print(f"{args.trajectory}: OK ({rep.checked} points over {rep.duration:.2f} s; "

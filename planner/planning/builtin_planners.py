@@ -39,13 +39,13 @@ def solve_segments(request: PlanRequest, planner_name: str) -> PlanResult:
     for k in range(len(scenario.waypoints)):
         problem = PlanningProblem.of(scenario, k, start, payload=payloads[k])
         p = plan(problem, planner_name, request.time_limit, seed, objective, **keywords(request.options))
-        seg_stats.append({"segment": k, "status": p.status, "time": p.planning_time, **p.extra})
+        seg_stats.append({"segment": k, "status": p.status, "failure": p.failure, "time": p.planning_time, **p.extra})
         if not p.ok:
             return PlanResult.of(Path(
                 robot=scenario.robot.name, scenario=scenario.name, planner=planner_name, seed=seed,
                 planning_time=_planning_time(parts + [p]), status="failed",
                 reason=f"segment {k + 1} of {len(scenario.waypoints)}: {p.reason}", objective=objective,
-                states=concatenate(parts), extra={"segments": seg_stats, "failed_segment": k}))
+                states=concatenate(parts), extra={"segments": seg_stats, "failed_segment": k}, failure=p.failure))
         parts.append(p)
         start = p.states[-1].config
     return PlanResult.of(Path(

@@ -126,6 +126,7 @@ import shapely.ops
 from planner.collision.floor_plan import free_space
 from planner.errors import InputError
 from planner.model.config import Configuration
+from planner.planning.failure import Failure
 from planner.planning.path import Path, PathState
 from planner.planning.problem import PlanningProblem
 from planner.planning.smoothing import DEFAULT_LEVELS, sample_count, smooth_until_valid
@@ -860,6 +861,8 @@ class SegmentResult:
     bases: np.ndarray | None = None  # (R, p, 3)
     margins: np.ndarray | None = None  # (R,)
     stats: dict = field(default_factory=dict)
+    #: the kind of failure (``None`` when ``ok``)
+    failure: Failure | None = None
 
 
 def plan_segment(scenario: Scenario, k: int, start: Configuration, checker: ValidityChecker,
@@ -883,11 +886,14 @@ def plan_segment(scenario: Scenario, k: int, start: Configuration, checker: Vali
     checks0 = checker.checks
     stats: dict = {"segment": k}
 
-    def done(ok: bool, reason: str = "", **kw) -> SegmentResult:
+    def done(ok: bool, reason: str = "", failure: Failure | None = None, **kw) -> SegmentResult:
         stats["time"] = _time.perf_counter() - t0
         stats["validity_checks"] = checker.checks - checks0
         stats["margin_evaluations"] = margins.evaluations
-        return SegmentResult(ok, reason, stats=stats, **kw)
+        if not ok:
+            # the time budget is what ended a search that was still going
+            failure = Failure.TIME_LIMIT if _time.perf_counter() > deadline else (failure or Failure.OTHER)
+        return SegmentResult(ok, reason, stats=stats, failure=failure, **kw)
 
     target = np.asarray(wp.platform, dtype=float)
     if target.shape != np.asarray(start.platform).shape:
@@ -895,7 +901,8 @@ def plan_segment(scenario: Scenario, k: int, start: Configuration, checker: Vali
                            f"{np.asarray(start.platform).size}")
     v = checker.explain(start)
     if not v.valid:
-        return done(False, f"{label}: the segment's start is invalid ({v.reason}: {v.detail}); try a lower margin_min")
+        return done(False, f"{label}: the segment's start is invalid ({v.reason}: {v.detail}); try a lower margin_min",
+                    Failure.INVALID_START)
     start_bases = np.array(start.bases, dtype=float)
 
     # ---- phase 1
@@ -921,10 +928,11 @@ def plan_segment(scenario: Scenario, k: int, start: Configuration, checker: Vali
     stats["phase1_time"] = _time.perf_counter() - t0
     if search.stop.startswith("time limit"):
         return done(False, f"{label}: time limit reached in the base search ({len(layouts) - 1} iterations); "
-                           "try more time (--time) or an OMPL planner (--planner RRTConnect)")
+                           "try more time (--time) or an OMPL planner (--planner RRTConnect)", Failure.TIME_LIMIT)
     fail1 = _final_layout_problem(checker, after, target, layouts, search, label)
     if _time.perf_counter() > deadline:
-        return done(False, f"{label}: time limit reached after the base search; try more time (--time)")
+        return done(False, f"{label}: time limit reached after the base search; try more time (--time)",
+                    Failure.TIME_LIMIT)
     candidates = [] if fail1 else [(layouts, "greedy" if wp.bases is None else "pinned")]
     if wp.bases is None and opts.sampled_layouts > 0:
         candidates.append((None, "sampled"))  # computed only when needed
@@ -979,9 +987,10 @@ def plan_segment(scenario: Scenario, k: int, start: Configuration, checker: Vali
     more = f"; then {len(tried)} sampled layouts failed too (last: {tried[-1][:200]})" if tried else ""
     if via_failed:
         more += f"; then via points: {via_failed[:300]}"
+    kind = Failure.NO_GOAL_LAYOUT if fail1 else Failure.OTHER
     if "time limit" in first + more:
-        return done(False, first + more)
-    return done(False, first + more + hint)
+        return done(False, first + more, kind)
+    return done(False, first + more + hint, kind)
 
 
 def via_poses(start_pose: np.ndarray, target: np.ndarray, spacing: float, grid: list[int],
@@ -1276,14 +1285,15 @@ def plan_iterative(scenario: Scenario, seed: int | None = None, time_limit: floa
     checkers: dict[int, ValidityChecker] = {}
     base = dict(robot=robot.name, scenario=scenario.name, planner=PLANNER_NAME, seed=seed, objective="margin")
 
-    def finish(status: str, reason: str = "", **extra) -> Path:
+    def finish(status: str, reason: str = "", failure: Failure | None = None, **extra) -> Path:
         if opts.binding:
             for s in states:
                 s.binding = checkers[s.segment].binding(s.config)
         total = {key: sum(st.get(key, 0) for st in seg_stats)
                  for key in ("iterations", "combinations", "validity_checks", "margin_evaluations", "step_reductions")}
         return Path(planning_time=_time.perf_counter() - t0, status=status, reason=reason, states=states,
-                    extra={"segments": seg_stats, "options": _jsonable(opts), **total, **extra}, **base)
+                    extra={"segments": seg_stats, "options": _jsonable(opts), **total, **extra},
+                    failure="" if failure is None else failure.value, **base)
 
     for k in range(n):
         checker = checkers[k] = ValidityChecker(scenario, payloads[k])
@@ -1292,7 +1302,8 @@ def plan_iterative(scenario: Scenario, seed: int | None = None, time_limit: floa
         res = plan_segment(scenario, k, start, checker, opts, floor, deadline, hit_filter, after)
         seg_stats.append(res.stats)
         if not res.ok:
-            return finish("failed", f"segment {k + 1} of {n}: {res.reason}", failed_segment=k)
+            return finish("failed", f"segment {k + 1} of {n}: {res.reason}", res.failure or Failure.OTHER,
+                          failed_segment=k)
         for r in range(len(res.poses)):
             if r == 0 and states:
                 continue  # the segment starts where the last one ended

@@ -13,9 +13,10 @@ from __future__ import annotations
 import dataclasses
 
 from planner.planning.builtin_planners import SCENARIO_PLANNERS
+from planner.planning.failure import Failure
 from planner.planning.path import Path
 from planner.planning.registry import PlanRequest, get_planner, planner_names
-from planner.planning.result import PlanResult
+from planner.planning.result import PlanResult, Status
 from planner.planning.waypoint_checks import check_waypoints
 from planner.scenario.model import Scenario
 
@@ -55,8 +56,15 @@ def _consistent(result: PlanResult, planner_name: str, seed: int) -> PlanResult:
     """The result with its path's record agreeing with it (a user planner need not fill in
     the path's status, reason, planner name and seed)."""
     path = result.path
+    if result.ok:
+        failure = ""
+    elif result.status in (Status.TIMEOUT, Status.APPROXIMATE):
+        failure = Failure.TIME_LIMIT.value
+    else:
+        failure = path.failure if path.failure and path.failure != Failure.TIME_LIMIT.value else Failure.OTHER.value
     want = {"status": "exact" if result.ok else "failed", "reason": "" if result.ok else result.reason,
-            "planner": path.planner or planner_name, "seed": seed if path.seed is None else path.seed}
+            "planner": path.planner or planner_name, "seed": seed if path.seed is None else path.seed,
+            "failure": failure}
     if any(getattr(path, k) != v for k, v in want.items()):
         path = dataclasses.replace(path, **want)
         result = dataclasses.replace(result, path=path)

@@ -46,6 +46,7 @@ from ompl import util as ou
 from planner.errors import InputError
 from planner.kernels import compile_margin_in_background, wait_for, wait_for_margin
 from planner.planning.compiled_check import CompiledCheck
+from planner.planning.failure import Failure
 from planner.planning.goals import NoValidLayout, WaypointGoal, goal_vectors
 from planner.planning.path_check import segment_failure
 from planner.planning.path import Path, PathState
@@ -310,24 +311,24 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
     setup_time = t_start - t_setup
     base = dict(robot=robot.name, scenario=sc.name, planner=planner_name, seed=seed, objective=objective)
 
-    def failed(reason: str, **extra) -> Path:
+    def failed(kind: Failure, reason: str, **extra) -> Path:
         return Path(planning_time=_time.perf_counter() - t_start, status="failed", reason=reason,
-                    extra={"segment": problem.segment, **extra}, **base)
+                    extra={"segment": problem.segment, **extra}, failure=kind.value, **base)
 
     start_v = smap.config_to_vector(problem.start)
     if not smap.in_bounds(start_v):
-        return failed(f"segment to {problem.waypoint_label}: start lies outside the planning bounds; "
+        return failed(Failure.INVALID_START, f"segment to {problem.waypoint_label}: start lies outside the planning bounds; "
                       "check the start (or the previous way-point's layout) against the floor bounds")
     verdict = checker.explain(smap.vector_to_config(start_v))
     if not verdict.valid:
-        return failed(f"segment to {problem.waypoint_label}: start configuration is invalid ({verdict.reason}: "
+        return failed(Failure.INVALID_START, f"segment to {problem.waypoint_label}: start configuration is invalid ({verdict.reason}: "
                       f"{verdict.detail}); try a lower margin_min (--margin-min) or move the start")
     payloads = problem.goal_payloads
     after = None if len(payloads) == 1 else checker.with_payload(payloads[1])
     try:
         pool = goal_vectors(problem, smap, checker, rng, after=after)
     except NoValidLayout as exc:
-        return failed(str(exc))
+        return failed(Failure.NO_GOAL_LAYOUT, str(exc))
     t_goal = _time.perf_counter() - t_start
 
     ss = og.SimpleSetup(smap.space)
@@ -380,7 +381,7 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
         msg = str(exc)
         if "only supports" in msg or "projection" in msg.lower():
             raise PlannerUnsupported(planner_name, msg) from None
-        return failed(f"segment to {problem.waypoint_label}: {planner_name} raised: {msg}; try another planner "
+        return failed(Failure.PLANNER_ERROR, f"segment to {problem.waypoint_label}: {planner_name} raised: {msg}; try another planner "
                       "(--planner RRTConnect)")
     t_solve = _time.perf_counter() - t_start - t_goal
     stats = {"segment": problem.segment, "setup_time": setup_time, "goal_layouts": len(pool), "layout_search_time": t_goal,
@@ -392,7 +393,7 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
     if planner_name in ANYTIME:
         stats["progress"] = progress
     if not ss.haveExactSolutionPath():
-        return failed(f"segment to {problem.waypoint_label}: {planner_name} found no path in {t_budget:g} s "
+        return failed(Failure.TIME_LIMIT, f"segment to {problem.waypoint_label}: {planner_name} found no path in {t_budget:g} s "
                       f"({status.asString()}); try more time (--time {2 * t_budget:g}), another planner (RRTConnect, "
                       "BITstar, hybrid) or a lower margin_min (--margin-min)", **stats)
     path = ss.getSolutionPath()
@@ -421,11 +422,11 @@ def plan(problem: PlanningProblem, planner_name: str = "RRTConnect", time: float
     if vectors is raw:
         bad = segment_failure(checker, raw_cfgs)
         if bad:
-            return failed(f"segment to {problem.waypoint_label}: returned path fails re-check: {bad}; try another "
+            return failed(Failure.OTHER, f"segment to {problem.waypoint_label}: returned path fails re-check: {bad}; try another "
                           "seed (--seed)", **stats)
     if after is not None and not after(cfgs[-1]):
         v = after.explain(cfgs[-1])
-        return failed(f"segment to {problem.waypoint_label}: the end layout does not hold the {after.payload:g} kg "
+        return failed(Failure.NO_GOAL_LAYOUT, f"segment to {problem.waypoint_label}: the end layout does not hold the {after.payload:g} kg "
                       f"carried out of it ({v.reason}: {v.detail}); try a lighter payload or a lower margin_min", **stats)
     try:
         for o, name in zip(objs, [objective] if len(objs) == 1 else ["length", "margin", "both"]):

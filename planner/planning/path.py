@@ -1,7 +1,8 @@
 """The path every planner returns, and path.json.
 
 path.json keys: ``robot``, ``scenario``, ``planner``, ``seed``, ``planning_time`` [s],
-``status`` (``exact`` or ``failed``), ``reason`` (empty on success), ``objective``,
+``status`` (``exact`` or ``failed``), ``reason`` (empty on success), ``failure`` (the kind
+of failure, :class:`planner.planning.failure.Failure`; empty on success), ``objective``,
 ``states``: a list of ``{platform, bases, margin, binding, segment}`` (``binding`` the
 names of the binding capacity-margin constraints joined by ", "; ``segment`` the 0-based
 way-point index the state's segment leads to), plus ``extra`` (planner statistics).
@@ -20,6 +21,7 @@ from planner.errors import InputError
 from planner.formats import PATH
 from planner.model.loader import read_json
 from planner.model.config import Configuration
+from planner.planning.failure import Failure, legacy_failure
 
 
 @dataclass
@@ -47,6 +49,16 @@ class Path:
     objective: str = "length"
     states: list[PathState] = field(default_factory=list)
     extra: dict = field(default_factory=dict)
+    #: the kind of failure (a :class:`planner.planning.failure.Failure` value) of a failed
+    #: path, set by the planner where it failed; empty for an exact path
+    failure: str = ""
+
+    def __post_init__(self) -> None:
+        if self.status == "failed":
+            # a planner that names no kind reports "other"; the reason text is never parsed
+            self.failure = Failure(self.failure or Failure.OTHER).value
+        elif self.failure:
+            raise ValueError(f"a {self.status} path has no failure, got {self.failure!r}")
 
     @property
     def ok(self) -> bool:
@@ -64,7 +76,7 @@ class Path:
             **PATH.stamp(),
             "robot": self.robot, "scenario": self.scenario, "planner": self.planner, "seed": self.seed,
             "planning_time": self.planning_time, "status": self.status, "reason": self.reason,
-            "objective": self.objective,
+            "failure": self.failure, "objective": self.objective,
             "states": [{"platform": np.asarray(s.platform, dtype=float).tolist(),
                         "bases": np.asarray(s.bases, dtype=float).tolist(),
                         "margin": float(s.margin), "binding": s.binding, "segment": int(s.segment)}
@@ -82,10 +94,14 @@ class Path:
             states = [PathState(np.array(s["platform"], dtype=float), np.array(s["bases"], dtype=float),
                                 float(s["margin"]), str(s.get("binding", "")), int(s["segment"]))
                       for s in d["states"]]
+            status, reason = d.get("status", "exact"), d.get("reason", "")
+            failure = d.get("failure")
+            if failure is None:  # written before paths recorded their kind of failure
+                failure = legacy_failure(reason).value if status == "failed" else ""
             return Path(robot=d["robot"], scenario=d["scenario"], planner=d["planner"], seed=d.get("seed"),
-                        planning_time=float(d["planning_time"]), status=d.get("status", "exact"),
-                        reason=d.get("reason", ""), objective=d.get("objective", "length"),
-                        states=states, extra=d.get("extra", {}))
+                        planning_time=float(d["planning_time"]), status=status, reason=reason,
+                        objective=d.get("objective", "length"), states=states, extra=d.get("extra", {}),
+                        failure=failure)
         except (KeyError, TypeError, ValueError) as exc:
             raise InputError(source, "", f"not a path file: {exc!r}") from None
 

@@ -15,9 +15,9 @@ The :class:`~planner.planning.path.Path` inside is the record ``path.json`` stor
 from __future__ import annotations
 
 import enum
-import re
 from dataclasses import dataclass, field
 
+from planner.planning.failure import Failure
 from planner.planning.path import Path
 
 
@@ -72,49 +72,35 @@ class PlanResult:
 
     @classmethod
     def of(cls, path: Path) -> "PlanResult":
-        """The result a :class:`Path` record describes (its status, ``reason`` and
-        ``extra``: a hybrid path marked ``not_optimized`` keeps its status; a failure whose
-        reason starts with ``time limit`` or says OMPL stopped at an approximate solution is
-        classified so)."""
+        """The result a :class:`Path` record describes (its status, ``failure``, ``reason``
+        and ``extra``: a hybrid path marked ``not_optimized`` keeps its status; a failure of
+        kind ``time limit`` is a timeout, or approximate where OMPL stopped near the goal)."""
         extra = dict(path.extra)
         if path.ok:
             status = Status.NOT_OPTIMIZED if extra.get("not_optimized") else Status.EXACT
         else:
-            status = failure_status(path.reason)
-        segments = tuple(SegmentStats(int(s.get("segment", k)),
-                                      Status.EXACT if s.get("status") == "exact" else failure_status(
-                                          str(s.get("reason", ""))),
-                                      float(s.get("time", 0.0)),
+            status = failure_status(path)
+        segments = tuple(SegmentStats(int(s.get("segment", k)), _segment_status(s), float(s.get("time", 0.0)),
                                       {k2: v for k2, v in s.items() if k2 not in ("segment", "status", "time")})
                          for k, s in enumerate(extra.pop("segments", []) or []))
         return cls(status, path, path.reason, float(path.planning_time), segments, extra)
 
 
-#: what a planner's failure reason says, first match wins (until every planner reports its
-#: status itself, the reasons' wording is the contract: "time limit", "found no path in", ...)
-REASON_PATTERNS = (
-    ("invalid start", re.compile(r"start (configuration )?(is invalid|lies outside)", re.I)),
-    ("no valid goal layout", re.compile(r"no valid (base )?layout|no valid goal|goal .*invalid|unreachable", re.I)),
-    ("time limit", re.compile(r"time limit|found no path in|timeout|User_Requested_Stop|Maximum_CpuTime|"
-                              r"Maximum_WallTime", re.I)),
-    ("not converged", re.compile(r"IPOPT|Infeasible_Problem|Restoration_Failed|Maximum_Iterations|"
-                                 r"converge|check:", re.I)),
-    ("planner error", re.compile(r"\braised\b|Error:", re.I)),
-)
+def _segment_status(seg: dict) -> Status:
+    """Status of one segment's statistics (``status``, ``failure``, ``approximate``)."""
+    if seg.get("status") == "exact":
+        return Status.EXACT
+    if seg.get("failure") == Failure.TIME_LIMIT.value:
+        return Status.APPROXIMATE if seg.get("approximate") else Status.TIMEOUT
+    return Status.FAILED
 
 
-def reason_category(reason: str) -> str:
-    """The kind of failure a planner's ``reason`` describes: one of the names of
-    :data:`REASON_PATTERNS`, or ``other``."""
-    for name, pat in REASON_PATTERNS:
-        if pat.search(reason or ""):
-            return name
-    return "other"
-
-
-def failure_status(reason: str) -> Status:
-    """The :class:`Status` of a failure from its ``reason``: OMPL's approximate solution,
-    the time limit, or a failure."""
-    if re.search(r"approximate solu", reason or "", re.I):
-        return Status.APPROXIMATE
-    return Status.TIMEOUT if reason_category(reason) == "time limit" else Status.FAILED
+def failure_status(path: Path) -> Status:
+    """The :class:`Status` of a failed path from the kind of failure its planner reported:
+    the time limit (OMPL's approximate solution when the planner stopped near the goal), or
+    a failure."""
+    if path.failure != Failure.TIME_LIMIT.value:
+        return Status.FAILED
+    segments = path.extra.get("segments") or []  # the failing segment is the last one
+    approximate = path.extra.get("approximate") or bool(segments and segments[-1].get("approximate"))
+    return Status.APPROXIMATE if approximate else Status.TIMEOUT

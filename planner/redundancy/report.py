@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from planner.atomic import write_text_atomic
+from planner.formats import REDUNDANCY_SUMMARY
 from planner.redundancy.maps import efficiency_map
 from planner.redundancy.pareto import pick_spread
 from planner.redundancy.schedule import H_TARGET, N_SUB_MAX
@@ -85,6 +86,7 @@ def run_study(task: RedundancyTask, t1_values, t2_values, out: str | Path, count
     best = max(rows, key=lambda r: r["f2"]) if rows else None
     lo, hi = task.rho_bounds
     summary = {
+        **REDUNDANCY_SUMMARY.stamp(),
         "scenario": scenario_name or task.source,
         "robot": task.robot.name,
         "task": {

@@ -17,6 +17,7 @@ from typing import Callable
 import numpy as np
 
 from planner.atomic import write_text_atomic
+from planner.formats import TDA_STUDY
 from planner.model.config import Configuration
 from planner.model.loader import load_robot
 from planner.model.variants import robot_variant
@@ -160,13 +161,14 @@ def run_study(out_dir: str | Path = "results/tda_study", samples: int = 1001,
     """Run the three cases, write one figure per case and ``summary.json`` / ``summary.md``."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    summary = {}
+    cases = {}
     for case in thesis_cases():
         if progress:
             progress(f"[tda study] {case.title} ({samples} samples x 2 distributions)")
         res = run_case(case, samples)
         plot_case(res, out / f"{case.key}.png")
-        summary[case.key] = res.summary()
+        cases[case.key] = res.summary()
+    summary = {**TDA_STUDY.stamp(), "samples": int(samples), "cases": cases}
     write_text_atomic(out / "summary.json", json.dumps(summary, indent=2))
     write_text_atomic(out / "summary.md", _markdown(summary))
     return summary
@@ -176,7 +178,7 @@ def _markdown(summary: dict) -> str:
     lines = ["# TDA study (thesis 3.4)", "",
              "| case | distribution | feasible | bases that tip | time tipped [s] | ZMP range | largest tension jump [N] |",
              "|---|---|---|---|---|---|---|"]
-    for key, s in summary.items():
+    for key, s in summary["cases"].items():
         for kind in ("cdpr", "mcdpr"):
             k = s[kind]
             jump = max(k["max_tension_jump_N"].values())

@@ -59,27 +59,28 @@ def test_dense_margins(planar):
     assert mu[0] == pytest.approx(chk.margin(path.states[0].config))
 
 
-_CATEGORIES = [  # (status, reason, verified, expected[, trajectory_verified, timing_failed])
+_CATEGORIES = [  # (status, failure kind, verified, expected[, trajectory_verified, timing_failed])
     ("exact", "", True, "none"),
     ("exact", "", False, "failed verification"),
     ("exact", "", True, "none", True, False),
     ("exact", "", True, "trajectory failed verification", False, False),
     ("exact", "", True, "timing failed", None, True),
     ("exact", "", False, "failed verification", False, True),  # the first failure is named
-    ("failed", "segment 3 of 3: segment to way-point 3: BITstar found no path in 1 s (Timeout)", None, "time limit"),
-    ("failed", "segment 1 of 2: segment to way-point 1: start configuration is invalid (collision: x)", None, "invalid start"),
-    ("failed", "segment 1 of 2: way-point 1: no valid layout: the greedy base search ended", None, "no valid goal layout"),
-    ("failed", "IPOPT: Restoration_Failed after 12 iterations", None, "not converged"),
-    ("failed", "something else", None, "other"),
-    ("error", "ValueError: x", None, "planner error"),
-    ("unsupported", "a point2 platform is not supported", None, "unsupported"),
+    ("failed", "time limit", None, "time limit"),
+    ("failed", "invalid start", None, "invalid start"),
+    ("failed", "no valid goal layout", None, "no valid goal layout"),
+    ("failed", "not converged", None, "not converged"),
+    ("failed", "other", None, "other"),
+    ("failed", "", None, "other"),
+    ("error", "", None, "planner error"),
+    ("unsupported", "", None, "unsupported"),
 ]
 
 
-@pytest.mark.parametrize("status, reason, verified, expected, trajectory_verified, timing_failed",
+@pytest.mark.parametrize("status, failure, verified, expected, trajectory_verified, timing_failed",
                          [(*c, *(None, False)[len(c) - 4:]) for c in _CATEGORIES])
-def test_failure_categories(status, reason, verified, expected, trajectory_verified, timing_failed):
-    assert metrics.failure_category(status, reason, verified, trajectory_verified, timing_failed) == expected
+def test_failure_categories(status, failure, verified, expected, trajectory_verified, timing_failed):
+    assert metrics.failure_category(status, failure, verified, trajectory_verified, timing_failed) == expected
 
 
 def test_timing_hook_with_planner_timing(planar):

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 import planner
+from documented import documented_fields
 from planner.cli.main import main
 from planner.model.config import Configuration
 from planner.statics.snapshot import statics_at
@@ -85,7 +86,8 @@ def test_tda_json_matches_the_library(capsys, name, cdpr):
     robot = planner.load_robot(name)
     cfg = Configuration.of(robot, *NOMINAL[name])
     td = tension_distribution(robot, cfg, base_conditions=not cdpr)
-    assert {"feasible", "tensions", "zmp_normalized", "conflicts"} <= set(d)
+    assert (d["format"], d["version"]) == ("mcdpr-tda", 1)
+    assert set(d) == documented_fields("`mcdpr tda --json` prints")
     assert d["feasible"] is td.feasible and d["base_conditions"] is (not cdpr)
     assert d["cables"] == [c.name for c in robot.cables]
     assert d["conflicts"] == list(td.conflicts)
@@ -256,6 +258,8 @@ def test_config_file_errors(capsys, tmp_path, fmt, text, words):
 @pytest.mark.parametrize("name", ["mopick", "planar_2base_4cable", "planar_4base_8cable", "fastkit"])
 def test_margin_json_matches_the_library(capsys, name, method):
     d = run_json(capsys, ["margin", *conf_args(name), "--method", method])
+    assert (d["format"], d["version"]) == ("mcdpr-margin", 1)
+    assert set(d) == documented_fields("`mcdpr margin --json` prints")
     robot = planner.load_robot(name)
     cfg = Configuration.of(robot, *NOMINAL[name])
     ref = capacity_margin(robot, cfg, method=method)
@@ -371,7 +375,10 @@ def test_study_tda_writes_figures_and_summaries(capsys, tmp_path):
                      "summary.json", "summary.md"], names
     for png in out.glob("*.png"):
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    summary = json.loads((out / "summary.json").read_text())
+    doc = json.loads((out / "summary.json").read_text())
+    assert (doc["format"], doc["version"], doc["samples"]) == ("mcdpr-tda-study", 1, 5)
+    assert set(doc) == documented_fields("`mcdpr study tda` writes `summary.json`")
+    summary = doc["cases"]
     assert set(summary) == {"planar_rectangle", "fastkit_pick_place", "mopick_circle"}
     for key, s in summary.items():
         assert s["samples"] == 5

@@ -7,6 +7,7 @@ import json
 
 import pytest
 
+from documented import documented_fields
 from planner.cli import redundancy_cmd
 from planner.errors import InputError
 
@@ -30,6 +31,8 @@ def test_small_run_writes_everything(tmp_path, capsys):
                  "summary.json", "summary.md"):
         assert (out / name).stat().st_size > 0, name
     s = json.loads((out / "summary.json").read_text())
+    assert (s["format"], s["version"]) == ("mcdpr-redundancy", 1)
+    assert set(s) == documented_fields("`mcdpr redundancy` writes `summary.json`")
     front = json.loads((out / "pareto_front.json").read_text())
     assert s["pareto_size"] == len(front) >= 1 and s["all_pareto_constraints_ok"]
     assert all(len(p["beta"]) == 12 for p in front)

@@ -19,6 +19,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "timing"))
 from timing_cases import cli, exported, path_file, rrt_path, scenario  # noqa: E402
 
 from conftest import ccw_polygon, examples  # noqa: E402
+from documented import documented_fields  # noqa: E402
 from planner.cli import time_cmd, verify_cmd  # noqa: E402
 from planner.exporters import load_trajectory  # noqa: E402
 from planner.exporters.writers import write_all  # noqa: E402
@@ -161,6 +162,10 @@ def test_sideways_diff_drive_motion_is_caught(tmp_path):
 def test_cli_verify_ok_and_bad_input(tmp_path):
     rc, out, err = cli(verify_cmd, ["verify", str(_json("ruckig")), "--scenario", "mopick_test"])
     assert rc == 0 and "OK" in out
+    rc, out, err = cli(verify_cmd, ["verify", str(_json("ruckig")), "--json"])
+    doc = json.loads(out)
+    assert rc == 0 and (doc["format"], doc["version"], doc["passed"]) == ("mcdpr-verification", 1, True)
+    assert set(doc) == documented_fields("`mcdpr verify --json` prints")
     rc, out, err = cli(verify_cmd, ["verify", str(tmp_path / "none.json"), "--scenario", "mopick_test"])
     assert rc == 2 and err.count("\n") == 1 and "file not found" in err
     rc, out, err = cli(verify_cmd, ["verify", str(_json()), "--scenario", "fastkit_shelf"])

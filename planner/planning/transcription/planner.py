@@ -30,6 +30,7 @@ import numpy as np
 
 from planner.errors import InputError
 from planner.model.config import Configuration
+from planner.planning.failure import ipopt_failure
 from planner.planning.path import Path, PathState
 from planner.planning.transcription import problem as pb
 from planner.planning.transcription.accept import refit_iterate
@@ -378,7 +379,8 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
     }
     return Path(robot=robot.name, scenario=scenario.name, planner="transcription", seed=seed,
                 planning_time=total, status="exact" if ok else "failed", reason=reason,
-                objective=OBJECTIVE, states=states, extra=extra)
+                objective=OBJECTIVE, states=states, extra=extra,
+                failure="" if ok else ipopt_failure(status).value)
 
 
 def _row_bounds(built: pb.Built, scenario: Scenario, st: Settings) -> tuple[np.ndarray, np.ndarray]:
