@@ -17,6 +17,7 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass, field
 
+from planner.planning.extras import PlannerExtras, extras_of
 from planner.planning.failure import Failure
 from planner.planning.path import Path
 
@@ -51,17 +52,23 @@ class PlanResult:
     """``status`` (:class:`Status`), ``reason`` (empty on success), ``path`` (the states
     planned, all of them on success, those planned so far on a failure), ``planning_time``
     [s], ``segments`` (per-segment statistics of segment-by-segment planners, else empty),
-    ``extras`` the planner's own record (e.g. IPOPT's statistics)."""
+    ``extras`` the planner's own typed record (:mod:`planner.planning.extras`: e.g.
+    IPOPT's statistics for the transcription; every record keeps the planner's whole
+    ``extra`` mapping as ``record``)."""
 
     status: Status
     path: Path
     reason: str = ""
     planning_time: float = 0.0
     segments: tuple[SegmentStats, ...] = ()
-    extras: dict = field(default_factory=dict)
+    extras: PlannerExtras | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "status", Status(self.status))
+        if self.extras is None:
+            object.__setattr__(self, "extras", extras_of(self.path.planner, self.path.extra))
+        elif not isinstance(self.extras, PlannerExtras):
+            raise TypeError(f"extras must be a PlannerExtras record, got {type(self.extras).__name__}")
         if self.status.has_path and not self.path.states:
             raise ValueError(f"a {self.status.value} result needs a path with states")
 
@@ -83,7 +90,7 @@ class PlanResult:
         segments = tuple(SegmentStats(int(s.get("segment", k)), _segment_status(s), float(s.get("time", 0.0)),
                                       {k2: v for k2, v in s.items() if k2 not in ("segment", "status", "time")})
                          for k, s in enumerate(extra.pop("segments", []) or []))
-        return cls(status, path, path.reason, float(path.planning_time), segments, extra)
+        return cls(status, path, path.reason, float(path.planning_time), segments, extras_of(path.planner, extra))
 
 
 def _segment_status(seg: dict) -> Status:

@@ -75,3 +75,25 @@ def test_ompl_timeout_and_invalid_start_are_reported_as_such(test_scenario):
     res = planner.plan(high, "RRTConnect", seed=1, time_limit=1.0)
     assert not res.ok and res.path.failure == "invalid start", res.reason
     assert res.status is Status.FAILED
+
+
+def test_results_carry_their_planners_typed_extras(test_scenario):
+    from planner.planning.extras import HybridExtras, OmplExtras, PlannerExtras, TranscriptionExtras, extras_of
+
+    res = planner.plan(test_scenario, "RRTConnect", seed=1, time_limit=5)
+    assert res.ok and isinstance(res.extras, OmplExtras) and res.extras.wall_time > 0
+    assert "segments" not in res.extras.record and len(res.segments) == len(test_scenario.waypoints)
+    tx = extras_of("transcription", {"ipopt_status": "Solve_Succeeded", "iterations": 12, "steps": 47, "dt": 0.5,
+                                     "accepted_iterate": None, "new_field": 1})
+    assert isinstance(tx, TranscriptionExtras) and (tx.ipopt_status, tx.iterations, tx.steps, tx.dt) == (
+        "Solve_Succeeded", 12, 47, 0.5)
+    assert tx.record["new_field"] == 1  # nothing the planner wrote is lost
+    # a hybrid that returns its seed path reports the failed IPOPT attempt's statistics
+    hy = extras_of("hybrid", {"not_optimized": "IPOPT: Infeasible_Problem_Detected",
+                              "transcription": {"ipopt_status": "Infeasible_Problem_Detected", "iterations": 30},
+                              "seed_path": {"planner": "RRTConnect"}})
+    assert isinstance(hy, HybridExtras) and hy.ipopt_status == "Infeasible_Problem_Detected"
+    assert hy.not_optimized.startswith("IPOPT") and hy.seed_path["planner"] == "RRTConnect"
+    assert type(extras_of("my_planner", {"x": 1})) is PlannerExtras
+    with pytest.raises(TypeError):
+        PlanResult(Status.EXACT, res.path, extras={"x": 1})
