@@ -126,6 +126,7 @@ import shapely.ops
 from planner.collision.floor_plan import free_space
 from planner.errors import InputError
 from planner.model.config import Configuration
+from planner.collision.segment_shapes import segments_hit_cylinder, segments_may_hit_box
 from planner.planning.failure import Failure
 from planner.planning.path import Path, PathState
 from planner.planning.problem import PlanningProblem
@@ -601,41 +602,9 @@ class _HitFilter:
         self.base_h = np.array([float(b.height) for b in robot.bases])
 
     @staticmethod
-    def _clip(s0, d, lo, hi, t0, t1):
-        """Narrow [t0, t1] to where lo <= s0 + t d <= hi (arrays)."""
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ta = (lo - s0) / d
-            tb = (hi - s0) / d
-        flat = np.abs(d) < 1e-15
-        inside = (s0 >= lo) & (s0 <= hi)
-        a = np.where(flat, np.where(inside, -np.inf, np.inf), np.minimum(ta, tb))
-        b = np.where(flat, np.where(inside, np.inf, -np.inf), np.maximum(ta, tb))
-        return np.maximum(t0, a), np.minimum(t1, b)
-
-    def _seg_box(self, p0, p1, r, bx):
+    def _seg_box(p0, p1, r, bx):
         cx, cy, cz, hx, hy, hz, co, si = bx
-        def local(p):
-            dx, dy = p[..., 0] - cx, p[..., 1] - cy
-            return co * dx + si * dy, -si * dx + co * dy, p[..., 2] - cz
-        s0, s1 = local(p0), local(p1)
-        t0 = np.zeros(p0.shape[:-1])
-        t1 = np.ones(p0.shape[:-1])
-        for k, half in enumerate((hx, hy, hz)):
-            t0, t1 = self._clip(s0[k], s1[k] - s0[k], -half - r, half + r, t0, t1)
-        return t0 <= t1
-
-    def _seg_cyl(self, p0, p1, r, cx, cy, zlo, zhi, rad):
-        t0, t1 = self._clip(p0[..., 2], p1[..., 2] - p0[..., 2], zlo - r, zhi + r,
-                            np.zeros(p0.shape[:-1]), np.ones(p0.shape[:-1]))
-        hit_z = t0 <= t1
-        t0, t1 = np.where(hit_z, t0, 0.0), np.where(hit_z, t1, 0.0)
-        d = p1[..., :2] - p0[..., :2]
-        A = p0[..., :2] + t0[..., None] * d - np.array([cx, cy])
-        E = (t1 - t0)[..., None] * d
-        ee = np.sum(E * E, axis=-1)
-        t = np.where(ee > 1e-30, np.clip(-np.sum(A * E, axis=-1) / np.where(ee > 1e-30, ee, 1.0), 0.0, 1.0), 0.0)
-        Q = A + t[..., None] * E
-        return hit_z & (np.sum(Q * Q, axis=-1) <= (rad + r) ** 2)
+        return segments_may_hit_box(p0, p1, r, (cx, cy, cz), (hx, hy, hz), co, si)
 
     def hits(self, poses: np.ndarray, bases: np.ndarray) -> np.ndarray:
         """(N,) bool for poses (N, n) and bases (N, p, 3): whether anything may touch."""
@@ -660,14 +629,15 @@ class _HitFilter:
             if platform_obstacles:
                 out += ex * ex + ey * ey + ez * ez <= self.platform_r ** 2
         for cx, cy, zlo, zhi, rad in self.cyls:
-            out += np.sum(self._seg_cyl(b, a, r, cx, cy, zlo, zhi, rad), axis=1)
+            out += np.sum(segments_hit_cylinder(b, a, r, cx, cy, zlo, zhi, rad), axis=1)
             if platform_obstacles:
                 out += self._sphere_column(pos, cx, cy, zlo, zhi, rad)
         for k in range(bases.shape[1]):  # other bases' bodies
             cx, cy = bases[:, k, 0][:, None], bases[:, k, 1][:, None]
             others = ra.cable_base != k
             if np.any(others):
-                hit = self._seg_cyl_arrays(b[:, others], a[:, others], r[:, others], cx, cy, self.base_h[k], self.base_r[k])
+                hit = segments_hit_cylinder(b[:, others], a[:, others], r[:, others], cx, cy, 0.0, self.base_h[k],
+                                            self.base_r[k])
                 out += np.sum(hit, axis=1)
             out += self._sphere_column(pos, bases[:, k, 0], bases[:, k, 1], 0.0, self.base_h[k], self.base_r[k])
         return out
@@ -676,20 +646,6 @@ class _HitFilter:
         ez = np.maximum(np.maximum(pos[:, 2] - zhi, zlo - pos[:, 2]), 0.0)
         er = np.maximum(np.hypot(pos[:, 0] - cx, pos[:, 1] - cy) - rad, 0.0)
         return er * er + ez * ez <= self.platform_r ** 2
-
-    def _seg_cyl_arrays(self, p0, p1, r, cx, cy, h, rad):
-        """Segments (N, q, 3) against per-configuration columns at (cx, cy) (N, 1)."""
-        t0, t1 = self._clip(p0[..., 2], p1[..., 2] - p0[..., 2], -r, h + r,
-                            np.zeros(p0.shape[:-1]), np.ones(p0.shape[:-1]))
-        hit_z = t0 <= t1
-        t0, t1 = np.where(hit_z, t0, 0.0), np.where(hit_z, t1, 0.0)
-        d = p1[..., :2] - p0[..., :2]
-        A = p0[..., :2] + t0[..., None] * d - np.stack([np.broadcast_to(cx, t0.shape), np.broadcast_to(cy, t0.shape)], axis=-1)
-        E = (t1 - t0)[..., None] * d
-        ee = np.sum(E * E, axis=-1)
-        t = np.where(ee > 1e-30, np.clip(-np.sum(A * E, axis=-1) / np.where(ee > 1e-30, ee, 1.0), 0.0, 1.0), 0.0)
-        Q = A + t[..., None] * E
-        return hit_z & (np.sum(Q * Q, axis=-1) <= (rad + r) ** 2)
 
 
 def _anchors_origin(ra, poses: np.ndarray) -> np.ndarray:

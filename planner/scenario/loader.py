@@ -77,22 +77,27 @@ class WaypointSpec(_Spec):
     bases: list[Vec3] | None = None
 
 
+#: the defaults of the [planning] and [transcription] tables, written once, in the model
+_PLANNING, _TRANSCRIPTION = PlanningSettings(), TranscriptionSettings()
+
+
 class PlanningSpec(_Spec):
     # >= 0: a negative floor would accept states where no tensions hold the platform
-    margin_min: NonNegative = 0.0
-    rws_box: tuple[NonNegative, NonNegative, NonNegative, NonNegative, NonNegative, NonNegative] = (0.0,) * 6
-    d_min: NonNegative = 0.0
-    clearance: NonNegative = 0.0
-    time: Positive = 10.0
+    margin_min: NonNegative = _PLANNING.margin_min
+    rws_box: tuple[NonNegative, NonNegative, NonNegative, NonNegative, NonNegative, NonNegative] = tuple(
+        float(v) for v in _PLANNING.rws_box)
+    d_min: NonNegative = _PLANNING.d_min
+    clearance: NonNegative = _PLANNING.clearance
+    time: Positive = _PLANNING.time
 
 
 class TranscriptionSpec(_Spec):
     steps: Step | None = None
     waypoint_steps: Annotated[list[Step], Field(min_length=1)] | None = None
-    step_length: Positive = 0.12
-    dt: Positive = 0.75
-    k3: NonNegative = 0.4
-    k4: NonNegative = 0.6
+    step_length: Positive = _TRANSCRIPTION.step_length
+    dt: Positive = _TRANSCRIPTION.dt
+    k3: NonNegative = _TRANSCRIPTION.k3
+    k4: NonNegative = _TRANSCRIPTION.k4
     base_speed: Positive | None = None
     platform_speed: Positive | None = None
     platform_z: tuple[Finite, Finite] | None = None

@@ -25,6 +25,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from shapely.geometry import Point, Polygon
 
+from planner.collision.segment_shapes import (box_frame, clip_below, point_box_distance, point_cylinder_distance,
+                                              segment_box_distance, segment_point_distance_2d)
 from planner.model.config import Configuration
 from planner.planning.path_check import PathChecker
 from planner.planning.transcription.settings import Settings
@@ -90,67 +92,6 @@ def _geometry(robot, P: np.ndarray, B: np.ndarray):
         a[:, i, 2] = ex[2]
         b[:, i] = P + np.asarray(c.anchor, dtype=float)
     return a, b, np.linalg.norm(a - b, axis=2)
-
-
-def _segment_point_2d(x0: np.ndarray, x1: np.ndarray, o: np.ndarray) -> float:
-    d = x1 - x0
-    dd = float(d @ d)
-    s = 0.0 if dd == 0 else min(1.0, max(0.0, float((o - x0) @ d) / dd))
-    return float(np.linalg.norm(x0 + s * d - o))
-
-
-def _clip_below(x0: np.ndarray, x1: np.ndarray, z: float):
-    """The part of segment x0-x1 with height <= z (None if empty)."""
-    if x0[2] > x1[2]:
-        x0, x1 = x1, x0
-    if x0[2] > z:
-        return None
-    if x1[2] <= z:
-        return x0, x1
-    s = (z - x0[2]) / (x1[2] - x0[2])
-    return x0, x0 + s * (x1 - x0)
-
-
-def _box_frame(box: Box, inflate: float):
-    c, s = np.cos(box.yaw), np.sin(box.yaw)
-    R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    return np.asarray(box.center, dtype=float), R, 0.5 * np.asarray(box.size, dtype=float) + inflate
-
-
-def _point_box(q: np.ndarray, box: Box, inflate: float) -> float:
-    ctr, R, half = _box_frame(box, inflate)
-    loc = R.T @ (q - ctr)
-    return float(np.linalg.norm(np.maximum(np.abs(loc) - half, 0.0)))
-
-
-def _segment_box(x0: np.ndarray, x1: np.ndarray, box: Box, inflate: float) -> np.ndarray:
-    """Distances (K,) between segments x0-x1 (K, 3) and a (yawed) box: the distance to the
-    box is convex along a segment, so a ternary search on the segment parameter finds
-    its minimum (to ~1e-13 of the segment length after 80 rounds)."""
-    ctr, R, half = _box_frame(box, inflate)
-    p0 = (np.atleast_2d(x0) - ctr) @ R
-    p1 = (np.atleast_2d(x1) - ctr) @ R
-
-    def dist(s):
-        q = p0 + s[:, None] * (p1 - p0)
-        return np.linalg.norm(np.maximum(np.abs(q) - half, 0.0), axis=1)
-
-    lo = np.zeros(len(p0))
-    hi = np.ones(len(p0))
-    for _ in range(80):
-        m1 = lo + (hi - lo) / 3.0
-        m2 = hi - (hi - lo) / 3.0
-        left = dist(m1) <= dist(m2)
-        hi = np.where(left, m2, hi)
-        lo = np.where(left, lo, m1)
-    return np.minimum(dist(0.5 * (lo + hi)), np.minimum(dist(np.zeros(len(p0))), dist(np.ones(len(p0)))))
-
-
-def _point_cylinder(q: np.ndarray, ctr: np.ndarray, radius: float, height: float) -> float:
-    """Distance from q to the solid vertical cylinder of ``radius`` over [0, height]."""
-    dr = max(float(np.linalg.norm(q[:2] - ctr)) - radius, 0.0)
-    dz = max(q[2] - height, -q[2], 0.0)
-    return float(np.hypot(dr, dz))
 
 
 def check_states(scenario: Scenario, settings: Settings, platform: np.ndarray, bases: np.ndarray,
@@ -225,7 +166,7 @@ def check_states(scenario: Scenario, settings: Settings, platform: np.ndarray, b
     rp = float(pl.radius) if pl.size is None else 0.5 * float(np.linalg.norm(pl.size))
     for o in scenario.obstacles:
         if isinstance(o, Box):
-            ctr, R, half = _box_frame(o, c)
+            ctr, R, half = box_frame(o.center, o.size, o.yaw, c)
             corners = ctr + (np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]]) * half) @ R.T
             foot = Polygon(corners[:, :2])
             zb = ctr[2] - half[2]
@@ -233,7 +174,7 @@ def check_states(scenario: Scenario, settings: Settings, platform: np.ndarray, b
             ctr = np.asarray(o.center, dtype=float)
             rad, top = float(o.radius) + c, float(o.height) + c
         if isinstance(o, Box):
-            seg_d = _segment_box(b.reshape(-1, 3), a.reshape(-1, 3), o, c).reshape(N, robot.m)
+            seg_d = segment_box_distance(b.reshape(-1, 3), a.reshape(-1, 3), o.center, o.size, o.yaw, c).reshape(N, robot.m)
         for e in range(N):
             for j, bs in enumerate(robot.bases):
                 if isinstance(o, Box):
@@ -246,32 +187,32 @@ def check_states(scenario: Scenario, settings: Settings, platform: np.ndarray, b
                     need = rad + bs.radius
                 limit(e, f"base {bs.name} / obstacle {o.name}", "clearance", need - dist)
             if isinstance(o, Box):
-                dist = _point_box(P[e], o, c)
+                dist = point_box_distance(P[e], o.center, o.size, o.yaw, c)
             else:
-                dist = _point_cylinder(P[e], ctr, rad, top)
+                dist = point_cylinder_distance(P[e], ctr, rad, top)
             limit(e, f"platform / obstacle {o.name}", "clearance", rp - dist)
             for i, cb in enumerate(robot.cables):
                 rc = 0.5 * cb.diameter
                 if isinstance(o, Box):
                     dist = seg_d[e, i]
                 else:
-                    part = _clip_below(b[e, i], a[e, i], top + rc)
+                    part = clip_below(b[e, i], a[e, i], top + rc)
                     if part is None:
                         continue
-                    dist = _segment_point_2d(part[0][:2], part[1][:2], ctr) - rad
+                    dist = segment_point_distance_2d(part[0][:2], part[1][:2], ctr) - rad
                 limit(e, f"cable {cb.name} / obstacle {o.name}", "clearance", rc - dist)
     for e in range(N):
         for j, bs in enumerate(robot.bases):
-            dist = _point_cylinder(P[e], B[e, j, :2], bs.radius, bs.height)
+            dist = point_cylinder_distance(P[e], B[e, j, :2], bs.radius, bs.height)
             limit(e, f"platform / base {bs.name}", "clearance", rp - dist)
             for i, cb in enumerate(robot.cables):
                 if cb.base == j:
                     continue
                 rc = 0.5 * cb.diameter
-                part = _clip_below(b[e, i], a[e, i], bs.height + rc)
+                part = clip_below(b[e, i], a[e, i], bs.height + rc)
                 if part is None:
                     continue
-                dist = _segment_point_2d(part[0][:2], part[1][:2], B[e, j, :2]) - bs.radius
+                dist = segment_point_distance_2d(part[0][:2], part[1][:2], B[e, j, :2]) - bs.radius
                 limit(e, f"cable {cb.name} / base {bs.name}", "clearance", rc - dist)
     # capacity margin: the project's fast evaluator
     mu = evaluator(robot).batch(P, B, rws)
