@@ -5,11 +5,11 @@ way-point to way-point: :func:`solve_segments`), and the scenario-level ``iterat
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from collections.abc import Mapping
 
-from planner.planning.options import hybrid_options, iterative_options, transcription_options
+from planner.planning.options import (HybridOptions, TranscriptionOptions, hybrid_options, iterative_options,
+                                      transcription_options)
 from planner.planning.path import Path, concatenate
 from planner.planning.registry import PlannerEntry, PlanRequest
 from planner.planning.result import PlanResult
@@ -38,7 +38,7 @@ def solve_segments(request: PlanRequest, planner_name: str) -> PlanResult:
     seg_stats = []
     for k in range(len(scenario.waypoints)):
         problem = PlanningProblem.of(scenario, k, start, payload=payloads[k])
-        p = plan(problem, planner_name, request.time_limit, seed, objective, **keywords(request.options))
+        p = plan(problem, planner_name, request.time_limit, seed, objective)  # OMPL planners take no options
         seg_stats.append({"segment": k, "status": p.status, "failure": p.failure, "time": p.planning_time, **p.extra})
         if not p.ok:
             return PlanResult.of(Path(
@@ -60,38 +60,37 @@ def _planning_time(parts: list[Path]) -> float:
     return float(sum(p.planning_time for p in parts))
 
 
-def keywords(options) -> dict:
-    """The keyword arguments of a planner function from its options: a typed record
-    (:mod:`planner.planning.options`; only its set fields) or, from code that calls
-    :func:`~planner.planning.multi_segment.plan_scenario` with keywords, a mapping."""
-    if options is None:
-        return {}
-    if isinstance(options, Mapping):
-        return dict(options)
-    if hasattr(options, "keywords"):
-        return options.keywords()
-    return {f.name: getattr(options, f.name) for f in dataclasses.fields(options)}
+def _record(options, kind):
+    """The planner's typed options record: ``options`` itself, or (from code that calls
+    :func:`~planner.planning.multi_segment.plan_scenario` with keywords) the record of a
+    mapping, checked as the registry checks options."""
+    if options is None or (isinstance(options, Mapping) and not options):
+        return kind()
+    if isinstance(options, kind):
+        return options
+    raise TypeError(f"expected {kind.__name__} options, got {type(options).__name__}")
 
 
 def _iterative(request: PlanRequest) -> PlanResult:
-    from planner.planning.iterative import plan_iterative
+    from planner.planning.iterative import IterativeOptions, plan_iterative
 
     return PlanResult.of(plan_iterative(request.scenario, seed=request.seed, time_limit=request.time_limit,
-                                        **keywords(request.options)))
+                                        options=_record(request.options, IterativeOptions)))
 
 
 def _transcription(request: PlanRequest) -> PlanResult:
     from planner.planning.transcription.planner import plan_transcription
 
     return PlanResult.of(plan_transcription(request.scenario, seed=request.seed, time_limit=request.time_limit,
-                                            **keywords(request.options)))
+                                            solver=_record(request.options, TranscriptionOptions)))
 
 
 def _hybrid(request: PlanRequest) -> PlanResult:
     from planner.planning.hybrid import plan_hybrid
 
+    opts = _record(request.options, HybridOptions)
     return PlanResult.of(plan_hybrid(request.scenario, seed=request.seed, time_limit=request.time_limit,
-                                     **keywords(request.options)))
+                                     seed_planner=opts.seed_planner or "RRTConnect", solver=opts.transcription))
 
 
 def _ompl_entry(name: str) -> PlannerEntry:

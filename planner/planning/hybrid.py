@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import time
 
+from planner.planning.options import TranscriptionOptions
 from planner.planning.path import Path, path_lengths
 from planner.scenario.model import Scenario
 
@@ -59,8 +60,11 @@ def validate_seed(scenario: Scenario, path: Path, margin_min: float | None = Non
 
 
 def plan_hybrid(scenario: Scenario, seed: int | None = None, time_limit: float | None = None,
-                seed_planner: str = "RRTConnect", **options) -> Path:
-    """See the module docstring; ``options`` go to the transcription."""
+                seed_planner: str = "RRTConnect", solver: TranscriptionOptions | None = None, **options) -> Path:
+    """See the module docstring; ``solver`` (the transcription's options record, what the
+    planner registry passes) and ``options`` (settings overrides, as for
+    :func:`~planner.planning.transcription.planner.plan_transcription`) go to the
+    transcription."""
     from planner.planning.multi_segment import plan_scenario
     from planner.planning.transcription.planner import plan_transcription
 
@@ -75,7 +79,7 @@ def plan_hybrid(scenario: Scenario, seed: int | None = None, time_limit: float |
     seed_info = {"planner": first.planner, "status": first.status, "reason": first.reason,
                  "planning_time": first.planning_time, "lengths": _lengths(scenario, first) if first.ok else None}
     if first.ok:
-        seed_info["speed_ratio"] = seed_speed_ratio(scenario, first, **options)
+        seed_info["speed_ratio"] = seed_speed_ratio(scenario, first, options)
         invalid = validate_seed(scenario, first, options.get("margin_min"))
         if invalid:
             seed_info["invalid"] = invalid
@@ -87,12 +91,12 @@ def plan_hybrid(scenario: Scenario, seed: int | None = None, time_limit: float |
     out = None
     if left() > 0 or not usable:
         out = plan_transcription(scenario, seed=first.seed, time_limit=time_limit, deadline=deadline,
-                                 initial=first if first.ok else None, **options)
+                                 initial=first if first.ok else None, solver=solver, **options)
         if first.ok and not out.ok:
             seed_info["retry"] = f"from the {first.planner} path: {out.reason}"
             if time_limit is None or left() >= RETRY_SHARE * float(time_limit):
                 out = plan_transcription(scenario, seed=first.seed, time_limit=time_limit, deadline=deadline,
-                                         **options)
+                                         solver=solver, **options)
             else:
                 seed_info["retry"] += f" (no retry without the seed: {max(left(), 0.0):.1f} s left)"
     if usable and (out is None or not out.ok):
@@ -115,14 +119,15 @@ def plan_hybrid(scenario: Scenario, seed: int | None = None, time_limit: float |
     return out
 
 
-def seed_speed_ratio(scenario: Scenario, path: Path, **options) -> float:
+def seed_speed_ratio(scenario: Scenario, path: Path, options: dict | None = None) -> float:
     """Largest ratio of a base's, the platform's or a cable's speed to its limit in
     ``path`` resampled to the transcription's steps as the scenario's settings place them
-    (``options`` as for the transcription), before :func:`fit_to_seed` adapts the timing."""
+    (``options``: the transcription's settings overrides), before :func:`fit_to_seed`
+    adapts the timing."""
     from planner.planning.transcription.initial import initial_from_path
     from planner.planning.transcription.planner import RUN_KEYWORDS
     from planner.planning.transcription.seed import speed_ratio
     from planner.planning.transcription.settings import resolve
 
-    st = resolve(scenario, **{k: v for k, v in options.items() if k not in RUN_KEYWORDS})
+    st = resolve(scenario, **{k: v for k, v in (options or {}).items() if k not in RUN_KEYWORDS})
     return speed_ratio(scenario, st, initial_from_path(path, st.steps, st.waypoint_steps))

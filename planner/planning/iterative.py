@@ -1212,12 +1212,15 @@ def _wrap(a):
 
 
 def plan_iterative(scenario: Scenario, seed: int | None = None, time_limit: float | None = None,
-                   **options) -> Path:
+                   options: IterativeOptions | None = None, **named) -> Path:
     """Plan ``scenario`` way-point by way-point with the iterative planner (module
     docstring). ``time_limit`` [s] bounds the whole run (None: only the iteration caps);
-    ``options`` are the fields of :class:`IterativeOptions`. ``seed`` is recorded only
-    (the planner is deterministic)."""
-    opts = IterativeOptions.of(options)
+    ``options`` an :class:`IterativeOptions` record (what the planner registry passes) or,
+    for direct calls, its fields by name (``named``). ``seed`` is recorded only (the planner is
+    deterministic)."""
+    if options is not None and named:
+        raise TypeError("plan_iterative takes an IterativeOptions record or its fields by name, not both")
+    opts = options if options is not None else IterativeOptions.of(named)
     if time_limit is not None and not (math.isfinite(time_limit) and time_limit > 0):
         raise InputError("time", "", f"must be > 0 s, got {time_limit}")
     # the clock starts after the kernels are compiled or loaded (the margin, single and

@@ -73,5 +73,9 @@ def _consistent(result: PlanResult, planner_name: str, seed: int) -> PlanResult:
 
 def plan_scenario(scenario: Scenario, planner_name: str = "RRTConnect", time_per_segment: float | None = None,
                   seed: int | None = None, objective: str = "length", **options) -> Path:
-    """The path of :func:`solve_scenario` (``options`` the planner's own)."""
-    return solve_scenario(scenario, planner_name, time_per_segment, seed, objective, options).path
+    """The path of :func:`solve_scenario`; ``options`` (the planner's own, by name, as
+    ``--set`` takes them) are checked into the planner's typed record first."""
+    record = None
+    if options:
+        scenario, record = get_planner(planner_name).options_for(scenario, options)
+    return solve_scenario(scenario, planner_name, time_per_segment, seed, objective, record).path

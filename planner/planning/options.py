@@ -75,13 +75,14 @@ def transcription_options(scenario: Scenario, options: Mapping,
 
     fields = {f.name for f in dataclasses.fields(TranscriptionSettings)}
     table = {k: v for k, v in options.items() if k in fields}
+    planning = {k: options[k] for k in ("margin_min",) if k in options}  # the scenario's [planning] value
     kwargs = {}
     for k, v in options.items():
-        if k in fields:
+        if k in fields or k in planning:
             continue
         if k not in SOLVER_OPTIONS:
             raise InputError("options", k, f"unknown option of the {planner} planner; choose from "
-                             f"{', '.join(sorted(fields | set(SOLVER_OPTIONS)))}")
+                             f"{', '.join(sorted(fields | set(SOLVER_OPTIONS) | {'margin_min'}))}")
         kind, least, most = SOLVER_OPTIONS[k]
         ok = (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
               and (kind is float or isinstance(v, int)) and (v > least if kind is float else v >= least)
@@ -90,8 +91,8 @@ def transcription_options(scenario: Scenario, options: Mapping,
             need = f"a number in ({least:g}, {most:g}]" if kind is float else f"an integer from {least} to {most}"
             raise InputError("options", k, f"must be {need}, got {v!r}")
         kwargs[k] = kind(v)
-    return (with_overrides(scenario, "options", transcription=table) if table else scenario), \
-        TranscriptionOptions(**kwargs)
+    over = {**({"transcription": table} if table else {}), **({"planning": planning} if planning else {})}
+    return (with_overrides(scenario, "options", **over) if over else scenario), TranscriptionOptions(**kwargs)
 
 
 def hybrid_options(scenario: Scenario, options: Mapping) -> tuple[Scenario, HybridOptions]:

@@ -31,6 +31,7 @@ import numpy as np
 from planner.errors import InputError
 from planner.model.config import Configuration
 from planner.planning.failure import ipopt_failure
+from planner.planning.options import TranscriptionOptions
 from planner.planning.path import Path, PathState
 from planner.planning.transcription import problem as pb
 from planner.planning.transcription.accept import refit_iterate
@@ -71,6 +72,10 @@ PRUNE_SHARE = 0.5
 KIND_NAMES = {pb.EQ: "Euler step", pb.LE: "margin epigraph", pb.GE: "clearance", pb.LEN: "cable length",
               pb.DIST: "base distance", pb.VBASE: "base speed", pb.VPLAT: "platform speed", pb.LRATE: "cable speed",
               pb.UNIT: "unit direction"}
+#: [s] and share of the time left: how much earlier than a whole-run ``deadline`` IPOPT is
+#: stopped (its last iteration, the check and the refit of an accepted iterate come after
+#: it; on generated rooms they took 0.5-1.6 s beyond a 60 s budget without the reserve)
+FINISH_RESERVE, FINISH_SHARE = 2.5, 0.05
 #: a repaired step's margin floor is raised by this multiple of its edge's deficit
 REPAIR_GAIN = 1.5
 
@@ -189,7 +194,7 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
                        progress: Callable[[int, float, float], None] | None = None, progress_every: float = 5.0,
                        fit_seed: bool = True, deadline: float | None = None,
                        active_distance: float | None = ACTIVE_DISTANCE, accept_iterate: bool = True,
-                       **options) -> Path:
+                       solver: TranscriptionOptions | None = None, **options) -> Path:
     """Plan ``scenario`` by direct transcription (see the module docstring).
 
     ``seed`` is recorded only (the method is deterministic); ``time_limit`` [s] bounds
@@ -225,8 +230,19 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
     :mod:`planner.planning.transcription.accept`), when IPOPT stops without success its
     last iterate is checked again with ``dt`` raised to meet the speed limits, and
     returned as ``exact`` if every other limit holds (``extra["accepted_iterate"]``:
-    IPOPT's status, the old and new ``dt``); ``ipopt_status`` stays IPOPT's."""
+    IPOPT's status, the old and new ``dt``); ``ipopt_status`` stays IPOPT's.
+
+    ``solver`` (:class:`~planner.planning.options.TranscriptionOptions`, what the planner
+    registry passes): its set fields replace the keyword arguments of the same names
+    (``tol`` and ``max_iter`` join ``options``)."""
     t_start = time.perf_counter()
+    if solver is not None:
+        rec = solver.keywords()
+        margin_repairs = rec.pop("margin_repairs", margin_repairs)
+        active_distance = rec.pop("active_distance", active_distance)
+        accept_iterate = bool(rec.pop("accept_iterate", accept_iterate))
+        progress = rec.pop("progress", progress)
+        options = {**rec, **options}
     if not (isinstance(margin_repairs, int) and not isinstance(margin_repairs, bool) and margin_repairs >= 0):
         raise InputError("plan_transcription", "margin_repairs", f"must be an integer >= 0, got {margin_repairs!r}")
     if accept_iterate not in (True, False, 0, 1):
@@ -273,8 +289,12 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
     lbg, ubg = _row_bounds(built, scenario, st)
     par = np.r_[X0[0], st.dt, st.k3, st.k4, rws[1:].reshape(-1)]
     violation = {**start_violation(built, w0, par, lbg, ubg, lbx, ubx), "bounds": outside}
-    end_time = min(np.inf if time_limit is None else time.perf_counter() + float(time_limit),
-                   np.inf if deadline is None else float(deadline))
+    now = time.perf_counter()
+    # a deadline bounds the whole run: IPOPT stops early enough for its last iteration, the
+    # check and the accepted-iterate refit to end before it
+    reserve = 0.0 if deadline is None else min(FINISH_RESERVE, FINISH_SHARE * max(float(deadline) - now, 0.0))
+    end_time = min(np.inf if time_limit is None else now + float(time_limit),
+                   np.inf if deadline is None else float(deadline) - reserve)
     built.deadline.deadline = end_time
     inf_pr0 = None
     repairs: list[dict] = []
