@@ -728,26 +728,20 @@ def platform_path_dp(checker: ValidityChecker, margins: _Margins, floor_bounds: 
         mu[r, c] = np.where(ok, m_, -np.inf)
         evaluated[0] += len(c)
 
-    def shifted(a: np.ndarray, dx: int, dy: int, fill) -> np.ndarray:
-        """out[x, y] = a[x - dx, y - dy] (fill outside)."""
-        out = np.full(shape, fill, dtype=a.dtype)
-        out[max(dx, 0): shape[0] + min(dx, 0), max(dy, 0): shape[1] + min(dy, 0)] = \
-            a[max(-dx, 0): shape[0] + min(-dx, 0), max(-dy, 0): shape[1] + min(-dy, 0)]
-        return out
+    # the previous sample's values framed by one cell of -inf, so that each king's move is
+    # a view of it: out[x, y] = prev[x - dx, y - dy] = pad[x - dx + 1, y - dy + 1]
+    pad = np.full((shape[0] + 2, shape[1] + 2), -np.inf)
+    stack = np.empty((len(moves),) + shape)
 
     def forward(r0: int) -> bool:
         for r in range(r0, R - 1):
             if _time.perf_counter() > deadline:
                 return False
-            prev = V[r - 1].reshape(shape)
-            best = np.full(shape, -np.inf)
-            arg = np.zeros(shape, dtype=np.int8)
+            pad[1:-1, 1:-1] = V[r - 1].reshape(shape)
             for q, (dx, dy) in enumerate(moves):
-                sh = shifted(prev, dx, dy, -np.inf) - move_cost[q]
-                better = sh > best
-                best[better] = sh[better]
-                arg[better] = q
-            best = best.ravel()
+                np.subtract(pad[1 - dx:1 - dx + shape[0], 1 - dy:1 - dy + shape[1]], move_cost[q], out=stack[q])
+            arg = np.argmax(stack, axis=0).astype(np.int8)  # the first best move: staying wins ties
+            best = np.take_along_axis(stack, arg[None].astype(np.intp), axis=0)[0].ravel()
             reach = np.isfinite(best)
             evaluate(r, reach)
             with np.errstate(invalid="ignore"):

@@ -43,7 +43,8 @@ from planner.planning.transcription.seed import fit_to_seed
 from planner.planning.transcription.settings import Settings, resolve
 from planner.planning.transcription.tables import step_rws
 from planner.scenario.model import Scenario
-from planner.wrench.capacity_margin import capacity_margin
+from planner.wrench.capacity_margin import binding_names
+from planner.wrench.fast_margin import evaluator as margin_evaluator
 
 #: IPOPT statuses counted as success (anything else is the failure reason); an acceptable-level
 #: solution still has to pass the independent check at the requested tolerance
@@ -363,7 +364,7 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
     for e in range(st.steps):
         cfg = Configuration(P[e], B[e])
         try:
-            binding = ", ".join(capacity_margin(robot, cfg, rws[e]).binding)
+            binding = ", ".join(binding_names(robot, cfg, rws[e], margin_evaluator(robot))[1])
         except Exception as exc:  # noqa: BLE001 - naming must not lose the path
             binding = f"? ({type(exc).__name__})"
         states.append(PathState(P[e].copy(), B[e].copy(), float(mu[e]), binding, int(seg[e])))
