@@ -25,6 +25,7 @@ from planner.model.robot import Robot
 from planner.statics.required_wrench import reduce_wrench, static_wrench
 from planner.statics.snapshot import Statics, statics_at
 from planner.tensions.conflicts import conflicting_rows
+from planner.tensions.evaluator import _CACHE as _EVALUATORS, tda_evaluator
 from planner.tensions.interval import feasible_interval
 from planner.tensions.lambda_space import RANK_TOL, drop_constant_rows, reduce_to_lambda, search_half_width
 from planner.tensions.polygon import clip_polygon, polygon_centroid
@@ -122,10 +123,10 @@ def tension_distribution(robot: Robot, config: Configuration, payload: float = 0
     (:mod:`planner.tensions.evaluator`: the same answer, the null space in another basis);
     given the statics, or for r >= 3, :func:`general_tension_distribution`.
     """
-    if statics is None and robot.r <= 2:
-        from planner.tensions.evaluator import tda_evaluator
-
-        return tda_evaluator(robot)(config, payload, external, base_conditions)
+    if statics is None:
+        hit = _EVALUATORS.get(id(robot))  # tda_evaluator(robot), without its call
+        ev = hit[1] if hit is not None and hit[0]() is robot else tda_evaluator(robot)
+        return ev(config, payload, external, base_conditions)  # (the general path for r >= 3)
     return general_tension_distribution(robot, config, payload, external, base_conditions, statics)
 
 

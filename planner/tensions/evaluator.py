@@ -1,55 +1,85 @@
 """The compiled TDA of one robot: one call per configuration, or a batch in parallel.
 
-:class:`TdaEvaluator` holds the robot's arrays in the form :func:`planner.tensions.fused.
-tda_kernel` takes them, so a call passes only the configuration. ``ev(config, payload,
-external)`` returns the same :class:`~planner.tensions.result.TensionDistribution` as the general
-path (:func:`planner.tensions.distribute.distribute_tensions` on the statics' matrices): the
-same feasibility, conflicts and degeneracy, tensions to round-off; only ``lam``,
-``nullspace`` and ``vertices`` are expressed in another (equally orthonormal) null-space
-basis. Where the kernel leaves a case to the general path (an empty polygon, r >= 3) the
+:class:`TdaEvaluator` holds the robot's tables in the form :func:`planner.tensions.fused.
+tda_single` takes them (two flat arrays), so a call passes only the configuration, and
+calls the compiled function's entry point directly (numba's dispatcher would type every
+argument on every call: the arguments' types are fixed here). ``ev(config, payload,
+external)`` returns the same :class:`~planner.tensions.result.TensionDistribution` as the
+general path (:func:`planner.tensions.distribute.distribute_tensions` on the statics'
+matrices): the same feasibility, conflicts and degeneracy, tensions to round-off; only
+``lam``, ``nullspace`` and ``vertices`` are expressed in another (equally orthonormal)
+null-space basis. A feasible answer is a :class:`~planner.tensions.result.
+BufferedDistribution`, whose arrays are views of the kernel's output buffer made on first
+access. Where the kernel leaves a case to the general path (an empty polygon, r >= 3) the
 evaluator runs that path, so every call gets a complete answer.
 """
 
 from __future__ import annotations
 
-import os
 import weakref
 
+import numba
 import numpy as np
 
 from planner.errors import InputError, RankDeficientError
 from planner.model.config import Configuration
 from planner.model.robot import Robot
 from planner.statics.geometry import kernel_array
-from planner.tensions.fused import FEASIBLE, GENERAL, INFEASIBLE, RANK, layout, tda_batch_kernel, tda_kernel
-from planner.tensions.result import TensionDistribution, distribution
+from planner.tensions.fused import (BAD_SHAPE, FEASIBLE, GENERAL, INFEASIBLE, RANK, layout, robot_tables, tda_batch,
+                                    tda_single)
+from planner.tensions.result import BufferedDistribution, TensionDistribution, distribution
 
 _METHOD = {0: "exact", 1: "interval", 2: "polygon"}
+_F64 = np.dtype(np.float64)
+_new = object.__new__
+
+
+def _as_given(a) -> np.ndarray:
+    """``a`` itself when it is a C-contiguous float64 array (read-only or not), else a copy."""
+    if type(a) is np.ndarray and a.dtype is _F64 and a.flags.c_contiguous:
+        return a
+    return np.array(a, dtype=np.float64)
+
+
+_ENTRY: list = []  # tda_single's compiled entry point, once found
+
+
+def _entry_point(args):
+    """The compiled entry point of :func:`tda_single` for ``args``' types (compiled or
+    loaded from the cache by a first call through the dispatcher). Every later call passes
+    arguments of the same layout (C-contiguous float64 arrays of the same dimensions, a
+    float, a bool; read-only or not), which the entry point unboxes without typing them."""
+    if not _ENTRY:
+        tda_single(*args)
+        sig = tuple(numba.typeof(a) for a in args)
+        cres = tda_single.overloads.get(sig)
+        _ENTRY.append(cres.entry_point if cres is not None else tda_single)
+    return _ENTRY[0]
 
 
 class TdaEvaluator:
     """Compiled TDA of ``robot`` (r <= 2; for r >= 3 every call takes the general path)."""
 
     def __init__(self, robot: Robot):
-        ra = robot.arrays
         self.robot = robot
         self.fast = robot.r <= 2
         self.method = _METHOD.get(robot.r, "polytope")
         self.labels = robot.constraint_labels
         self.cable_labels = robot.constraint_labels[: 2 * robot.m]
         self.n_pose = len(robot.platform.model.pose_coords)
-        self._robot_args = (ra.model_code, ra.wrench_rows, ra.cable_base, ra.exit_local, ra.anchor_local,
-                            ra.t_min, ra.t_max, ra.base_mass, ra.base_com, ra.friction, ra.contacts,
-                            ra.n_contacts, ra.base_has_cables, float(ra.gravity))
-        self._com = np.ascontiguousarray(robot.platform.com, dtype=np.float64)
+        self._rf, self._ri = robot_tables(robot)
         self._mass = float(robot.platform.mass)
         self._no_external = np.zeros(6)
         self._m, self._r = robot.m, robot.r
-        self._offsets = {}
+        self._per_rows = {}
         for with_bases, R in ((True, len(robot.constraint_labels)), (False, 2 * robot.m)):
             lay = layout(robot.m, R, robot.r)
-            self._offsets[with_bases] = (lay["t"][0], lay["slack"][0], R, lay["lam"][0], lay["tP"][0],
-                                         lay["N"][0], lay["V"][0], lay["size"][0])
+            labels = self.labels if with_bases else self.cable_labels
+            # BufferedDistribution's layout and the buffer size
+            self._per_rows[with_bases] = (
+                (lay["t"][0], lay["slack"][0], lay["lam"][0], lay["tP"][0], lay["N"][0], lay["V"][0], robot.m,
+                 robot.r, lay["info"][0], R, labels, self.method), lay["size"][0])
+        self._call = None
 
     def __call__(self, config: Configuration, payload: float = 0.0, external: np.ndarray | None = None,
                  base_conditions: bool = True) -> TensionDistribution:
@@ -60,25 +90,37 @@ class TdaEvaluator:
             raise InputError("payload", "", f"must be a number >= 0 kg, got {payload}")
         if not self.fast:
             return self._general(config, payload, external, base_conditions)
-        ext = self._no_external if external is None else kernel_array(external)
-        o_t, o_s, R, o_l, o_tP, o_N, o_v, size = self._offsets[base_conditions]
+        pose = _as_given(config.platform)
+        bases = _as_given(config.bases)
+        ext = self._no_external if external is None else _as_given(external)
+        if pose.ndim != 1 or bases.ndim != 2 or ext.ndim != 1:  # (the sizes: in the kernel)
+            raise InputError("configuration", "", f"expected a platform pose (n_pose,), bases (p, 3) and an external "
+                             f"wrench (6,); got shapes {pose.shape}, {bases.shape} and {ext.shape}")
+        bc = base_conditions is True or bool(base_conditions)
+        lay, size = self._per_rows[bc]
         out = np.empty(size)
-        # a Configuration's arrays go in as they are (read-only, which the kernel is
-        # compiled for: a copy would cost more than the arithmetic)
-        status, degenerate, nv, nc, c0, c1 = tda_kernel(
-            *self._robot_args, self._com, self._mass + payload, ext, _as_given(config.platform),
-            _as_given(config.bases), base_conditions, out)
-        labels = self.labels if base_conditions else self.cable_labels
-        m, r = self._m, self._r
-        tP = out[o_tP:o_tP + m]
-        N = out[o_N:o_N + m * r].reshape(m, r)
+        args = (self._rf, self._ri, pose, bases, self._mass + payload, ext, bc, out)
+        call = self._call
+        if call is None:
+            call = self._call = _entry_point(args)
+        status = call(*args)
         if status == FEASIBLE:
-            return distribution(True, out[o_t:o_t + m], out[o_s:o_s + R], labels, (), self.method,
-                                bool(degenerate), out[o_l:o_l + r], tP, N, out[o_v:o_v + nv * r].reshape(nv, r))
+            td = _new(BufferedDistribution)
+            d = td.__dict__
+            d["_buffer"] = out
+            d["_layout"] = lay
+            return td
         if status == INFEASIBLE:
-            rows = (c0,) if nc == 1 else (c0, c1)
-            return distribution(False, None, None, labels, tuple(labels[k] for k in rows),
-                                self.method, False, None, tP, N, None)
+            o = lay[8]
+            nc = int(out[o + 2])
+            rows = (int(out[o + 3]),) if nc == 1 else (int(out[o + 3]), int(out[o + 4]))
+            m, r, labels = self._m, self._r, lay[10]
+            return distribution(False, None, None, labels, tuple(labels[k] for k in rows), self.method, False, None,
+                                out[lay[3]:lay[3] + m].copy(), out[lay[4]:lay[4] + m * r].reshape(m, r).copy(), None)
+        if status == BAD_SHAPE:
+            raise InputError("configuration", "", f"expected a platform pose of {self.n_pose} numbers, "
+                             f"{self.robot.p} bases [x, y, yaw] and an external wrench of 6; got shapes "
+                             f"{pose.shape}, {bases.shape} and {ext.shape}")
         return self._general(config, payload, external, base_conditions)
 
     def _general(self, config, payload, external, base_conditions) -> TensionDistribution:
@@ -89,25 +131,29 @@ class TdaEvaluator:
     def batch(self, poses: np.ndarray, bases: np.ndarray, wrenches: np.ndarray,
               base_conditions: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """Tensions (K, m) [N] (NaN where no tensions exist or W is rank deficient) and a
-        feasibility mask (K,) for ``poses`` (K, n_pose), ``bases`` (K, p, 3) and required
-        wrenches ``wrenches`` (K, n) in the platform model's components (they may include
-        inertial terms), on all numba threads."""
+        feasibility mask (K,) for ``poses`` (K, n_pose), ``bases`` (K, p, 3) or (p, 3)
+        shared and required wrenches ``wrenches`` (K, n) in the platform model's components
+        (they may include inertial terms), on all numba threads."""
         poses = kernel_array(poses)
         bases = kernel_array(bases)
         wrenches = kernel_array(wrenches)
         K = poses.shape[0]
         if bases.ndim == 2:
             bases = np.ascontiguousarray(np.broadcast_to(bases, (K, *bases.shape)))
-        T = np.full((K, self.robot.m), np.nan)
+        T = np.empty((K, self.robot.m))
         status = np.full(K, GENERAL, dtype=np.int64)
         if self.fast and K:
-            tda_batch_kernel(*self._robot_args, poses, bases, wrenches, base_conditions,
-                             4 * max(1, os.cpu_count() or 1), T, status)
+            tda_batch(self._rf, self._ri, poses, bases, wrenches, bool(base_conditions),
+                      4 * max(1, numba.get_num_threads()), T, status)
+        else:
+            T.fill(np.nan)
         for k in np.flatnonzero(status == GENERAL):
             td = self._general_from_wrench(poses[k], bases[k], wrenches[k], base_conditions)
             if td is not None and td.feasible:
                 T[k] = td.tensions
                 status[k] = FEASIBLE
+            else:
+                T[k] = np.nan
         return T, status == FEASIBLE
 
     def _general_from_wrench(self, pose, bases, w, base_conditions) -> TensionDistribution | None:
@@ -121,13 +167,6 @@ class TdaEvaluator:
                                        self.labels if base_conditions else self.cable_labels)
         except RankDeficientError:
             return None
-
-
-def _as_given(a) -> np.ndarray:
-    """``a`` itself when it is a C-contiguous float64 array (read-only or not), else a copy."""
-    if type(a) is np.ndarray and a.dtype == np.float64 and a.flags.c_contiguous:
-        return a
-    return np.array(a, dtype=np.float64)
 
 
 _CACHE: dict[int, tuple[weakref.ref, TdaEvaluator]] = {}

@@ -3,20 +3,27 @@
 :func:`planner.tensions.distribute.distribute_tensions` takes prebuilt matrices and runs its
 steps as separate calls (SVD reduction, constant rows, interval or polygon, centroid); from
 a configuration, :func:`planner.tensions.distribute.tension_distribution` first builds the
-statics. Each step is quick; the calls between them are not. :func:`tda_kernel` does all of
-it in one call, from the robot's arrays, the platform pose and the base layout:
+statics. Each step is quick; the calls between them are not. :func:`tda_single` does all of
+it in one call, from the robot's tables (:func:`robot_tables`: two flat arrays, so that a
+call unboxes few arguments), the platform pose and the base layout:
 
 1. cable geometry, the wrench matrix W (n, m) and the tension constraints G t <= h
-   (the same compiled functions the statics use);
+   (the same compiled functions the statics use, so W, G and h are the statics' own);
 2. the required wrench w (n,): weight of platform and payload plus an external wrench, or
    given (the export's wrenches include the inertial term);
 3. the reduction t = t_P + N lam by a Householder QR of W^T instead of an SVD: t_P is the
    minimum-norm solution, N (m, r) an orthonormal null-space basis (another basis than the
    SVD's, which changes lam and the vertices by a rotation but not the tensions: the
-   centroid is basis independent), and the rank test uses W's singular values, those of
-   the triangular factor, by one-sided Jacobi;
+   centroid is basis independent). The rank test compares W's singular-value ratio, that
+   of the triangular factor R, with ``RANK_TOL``: the bound ``1 / (|R|_F |R^-1|_F)`` (at
+   most the ratio) decides it when it is far above the threshold, one-sided Jacobi
+   otherwise;
 4. the feasible interval (r = 1) or polygon (r = 2) and its centroid, by the same functions
    as :mod:`planner.tensions.distribute`.
+
+G is mostly zeros (a cable-limit row has one entry, a base row those of the base's cables):
+the products ``G N``, ``G t_P`` and ``h - G t`` run over the non-zero entries only, in the
+order of the dense products, so they are bit-identical to them.
 
 Where the general path does more than this (an empty polygon, whose conflicting rows come
 from an LP; r >= 3) the kernel says so (status ``GENERAL``) and the caller runs the general
@@ -28,43 +35,112 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from planner.statics.base_stability import tension_constraints_of
 from planner.statics.frames import platform_frame
-from planner.statics.geometry import cable_geometry_of
-from planner.statics.required_wrench import static_wrench_kernel
-from planner.statics.wrench_matrix import select_rows, wrench_matrix_full
 from planner.tensions.interval import feasible_interval
-from planner.tensions.lambda_space import RANK_TOL, search_half_width, zero_constant_rows
+from planner.tensions.lambda_space import RANK_TOL, search_half_width
 from planner.tensions.polygon import clip_polygon, polygon_centroid
 
 #: kernel statuses
 FEASIBLE, INFEASIBLE, GENERAL, RANK = 0, 1, 2, 3
 #: relative tolerance on the constraints (as planner.tensions.distribute.FEAS_TOL)
 FEAS_TOL = 1e-10
+#: the singular-value bound decides the rank test when it is this far above RANK_TOL
+#: (the bound is at most the ratio; one-sided Jacobi decides the rest)
+RANK_MARGIN = 4.0
+
+# --- the robot's tables: where each array sits in ``ri`` (int64) and ``rf`` (float64)
+_I_CODE, _I_M, _I_P, _I_N, _I_CMAX, _I_RFULL, _I_NPOSE, _I_MEMO = 0, 1, 2, 3, 4, 5, 6, 7
+_I_OFF = 8  # offsets of the int arrays, then of the float arrays
+_INT_ARRAYS = ("wrench_rows", "cable_base", "n_contacts", "base_has_cables", "row_base", "base_start", "base_cables",
+               "row_kind")
+_FLOAT_ARRAYS = ("exit_local", "anchor_local", "t_min", "t_max", "base_mass", "base_com", "friction", "contacts",
+                 "platform_com")
+_F_GRAVITY = 0
+#: kinds of the constraint rows (``row_kind``)
+_CABLE_MIN, _CABLE_MAX, _TIPPING, _SLIDING, _LIFT_OFF = 0, 1, 2, 3, 4
+#: status of a configuration whose arrays have the wrong sizes
+BAD_SHAPE = -1
+
+
+def robot_tables(robot) -> tuple[np.ndarray, np.ndarray]:
+    """The robot's arrays packed for :func:`tda_single` and :func:`tda_batch`: (rf float64,
+    ri int64). ``ri`` holds the sizes, the offsets of every array, the platform's wrench
+    rows, the cable-to-base map, the contact counts, whether each base carries cables, the
+    base of every constraint row (-1 for the cable limits) and the cables of each base
+    (``base_cables[base_start[j]:base_start[j + 1]]``, ascending); ``rf`` gravity and the
+    geometry, limits and masses of :class:`planner.model.robot.RobotArrays`."""
+    ra = robot.arrays
+    m, p = robot.m, robot.p
+    cab = np.asarray(ra.cable_base, dtype=np.int64)
+    order = np.argsort(cab, kind="stable")
+    start = np.searchsorted(cab[order], np.arange(p + 1)).astype(np.int64)
+    kinds = [_CABLE_MIN] * m + [_CABLE_MAX] * m
+    for j, b in enumerate(robot.bases):
+        if ra.base_has_cables[j]:
+            kinds += [_TIPPING] * len(b.contacts) + [_SLIDING] * (4 if np.isfinite(b.friction) else 0) + [_LIFT_OFF]
+    ints = {"wrench_rows": ra.wrench_rows, "cable_base": cab, "n_contacts": ra.n_contacts,
+            "base_has_cables": ra.base_has_cables.astype(np.int64), "row_base": robot.constraint_base,
+            "base_start": start, "base_cables": order, "row_kind": np.array(kinds, dtype=np.int64)}
+    floats = {"exit_local": ra.exit_local, "anchor_local": ra.anchor_local, "t_min": ra.t_min, "t_max": ra.t_max,
+              "base_mass": ra.base_mass, "base_com": ra.base_com, "friction": ra.friction, "contacts": ra.contacts,
+              "platform_com": robot.platform.com}
+    head = _I_OFF + len(_INT_ARRAYS) + len(_FLOAT_ARRAYS)
+    ri_parts, o = [], head
+    offsets = []
+    for name in _INT_ARRAYS:
+        a = np.ascontiguousarray(ints[name], dtype=np.int64).ravel()
+        offsets.append(o)
+        ri_parts.append(a)
+        o += a.size
+    rf_parts, of = [np.array([float(ra.gravity)])], 1
+    for name in _FLOAT_ARRAYS:
+        a = np.ascontiguousarray(floats[name], dtype=np.float64).ravel()
+        offsets.append(of)
+        rf_parts.append(a)
+        of += a.size
+    R = len(robot.constraint_labels)
+    # the single calls' memo (see _base_memo) and scratch
+    rf_parts.append(np.zeros(memo_size(m, p, R) + scratch_size(m, robot.n, R)))
+    header = np.zeros(head, dtype=np.int64)
+    header[[_I_CODE, _I_M, _I_P, _I_N, _I_CMAX, _I_RFULL, _I_NPOSE, _I_MEMO]] = (
+        ra.model_code, m, p, robot.n, ra.contacts.shape[1], R, len(robot.platform.model.pose_coords), of)
+    header[_I_OFF:] = offsets
+    return np.concatenate(rf_parts), np.concatenate([header, *ri_parts])
 
 
 @njit(cache=True)
-def matvec(M: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """M @ x for M (a, b), x (b,), without BLAS (these matrices are a few rows wide)."""
-    out = np.zeros(M.shape[0])
-    for i in range(M.shape[0]):
-        s = 0.0
-        for k in range(M.shape[1]):
-            s += M[i, k] * x[k]
-        out[i] = s
-    return out
+def memo_size(m: int, p: int, R: int) -> int:
+    """Length of a memo of :func:`_base_memo`: a valid flag, the bases (p, 3), the exit
+    points (m, 3), four numbers per constraint row and h (R,)."""
+    return 1 + 3 * p + 3 * m + 5 * R
 
 
 @njit(cache=True)
-def matmul(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """A @ B for A (a, b), B (b, c), without BLAS."""
-    out = np.zeros((A.shape[0], B.shape[1]))
-    for i in range(A.shape[0]):
-        for k in range(A.shape[1]):
-            v = A[i, k]
-            for j in range(B.shape[1]):
-                out[i, j] += v * B[k, j]
-    return out
+def _tables(rf, ri):
+    """Views of the arrays :func:`robot_tables` packed (no copies)."""
+    m, p, n, cmax = ri[_I_M], ri[_I_P], ri[_I_N], ri[_I_CMAX]
+    R = ri[_I_RFULL]
+    o = _I_OFF
+    wrench_rows = ri[ri[o]:ri[o] + n]
+    cable_base = ri[ri[o + 1]:ri[o + 1] + m]
+    n_contacts = ri[ri[o + 2]:ri[o + 2] + p]
+    base_has_cables = ri[ri[o + 3]:ri[o + 3] + p]
+    row_base = ri[ri[o + 4]:ri[o + 4] + R]
+    base_start = ri[ri[o + 5]:ri[o + 5] + p + 1]
+    base_cables = ri[ri[o + 6]:ri[o + 6] + m]
+    row_kind = ri[ri[o + 7]:ri[o + 7] + R]
+    f = o + 8
+    exit_local = rf[ri[f]:ri[f] + 3 * m].reshape((m, 3))
+    anchor_local = rf[ri[f + 1]:ri[f + 1] + 3 * m].reshape((m, 3))
+    t_min = rf[ri[f + 2]:ri[f + 2] + m]
+    t_max = rf[ri[f + 3]:ri[f + 3] + m]
+    base_mass = rf[ri[f + 4]:ri[f + 4] + p]
+    base_com = rf[ri[f + 5]:ri[f + 5] + 3 * p].reshape((p, 3))
+    friction = rf[ri[f + 6]:ri[f + 6] + p]
+    contacts = rf[ri[f + 7]:ri[f + 7] + 2 * p * cmax].reshape((p, cmax, 2))
+    platform_com = rf[ri[f + 8]:ri[f + 8] + 3]
+    return (wrench_rows, cable_base, n_contacts, base_has_cables, row_base, base_start, base_cables, row_kind,
+            exit_local, anchor_local, t_min, t_max, base_mass, base_com, friction, contacts, platform_com)
 
 
 @njit(cache=True)
@@ -110,16 +186,61 @@ def singular_value_ratio(R: np.ndarray) -> float:
 
 
 @njit(cache=True)
-def reduce_by_qr(W: np.ndarray, w: np.ndarray):
-    """Minimum-norm solution t_P (m,) of W t = w, an orthonormal null-space basis N (m, r)
-    and s_min / s_max of W, from a Householder QR of W^T (m, n), n <= m."""
+def full_rank(Rt: np.ndarray, X: np.ndarray) -> bool:
+    """Whether the upper-triangular Rt (n, n) has s_min / s_max >= RANK_TOL: by the bound
+    1 / (|Rt|_F |Rt^-1|_F) <= s_min / s_max when it clears the threshold by RANK_MARGIN
+    (a back substitution into the scratch X (n, n)), else by :func:`singular_value_ratio`."""
+    n = Rt.shape[0]
+    f2 = 0.0
+    for i in range(n):
+        for k in range(i, n):
+            f2 += Rt[i, k] * Rt[i, k]
+        if Rt[i, i] == 0.0:
+            return not singular_value_ratio(Rt) < RANK_TOL
+    # |Rt^-1|_F by columns of the inverse: Rt X = I, X upper triangular (the lower part unused)
+    for j in range(n):
+        X[j, j] = 1.0 / Rt[j, j]
+        for i in range(j - 1, -1, -1):
+            s = 0.0
+            for k in range(i + 1, j + 1):
+                s += Rt[i, k] * X[k, j]
+            X[i, j] = -s / Rt[i, i]
+    g2 = 0.0
+    for i in range(n):
+        for j in range(i, n):
+            g2 += X[i, j] * X[i, j]
+    bound = 1.0 / np.sqrt(f2 * g2)
+    if bound >= RANK_MARGIN * RANK_TOL:  # (NaN and inf fall through to the exact test)
+        return True
+    return not singular_value_ratio(Rt) < RANK_TOL  # (as the test before this bound, for NaN too)
+
+
+@njit(cache=True)
+def reduce_by_qr(W: np.ndarray, w: np.ndarray, tP: np.ndarray, N: np.ndarray, ws: np.ndarray) -> bool:
+    """Into ``tP`` (m,) the minimum-norm solution of W t = w and into ``N`` (m, r) an
+    orthonormal null-space basis, from a Householder QR of W^T (m, n), n <= m, with the
+    scratch ``ws`` (at least :func:`qr_scratch` long). Returns False (``tP`` and ``N``
+    unset) when W's singular-value ratio is below RANK_TOL."""
     n, m = W.shape
-    A = np.empty((m, n))
+    o = 0
+    A = ws[o:o + m * n].reshape((m, n))
+    o += m * n
+    V = ws[o:o + m * n].reshape((m, n))  # Householder vectors (rows >= k of column k)
+    o += m * n
+    beta = ws[o:o + n]
+    o += n
+    Rt = ws[o:o + n * n].reshape((n, n))
+    o += n * n
+    X = ws[o:o + n * n].reshape((n, n))
+    o += n * n
+    Q = ws[o:o + m * m].reshape((m, m))
+    o += m * m
+    y = ws[o:o + n]
     for i in range(m):
         for k in range(n):
             A[i, k] = W[k, i]
-    V = np.zeros((m, n))  # Householder vectors
-    beta = np.zeros(n)
+    for k in range(n):
+        beta[k] = 0.0
     for k in range(n):
         norm = 0.0
         for i in range(k, m):
@@ -144,10 +265,15 @@ def reduce_by_qr(W: np.ndarray, w: np.ndarray):
             d *= beta[k]
             for i in range(k, m):
                 A[i, j] -= d * V[i, k]
+    for i in range(n):
+        for k in range(n):
+            Rt[i, k] = A[i, k] if k >= i else 0.0
+    if not full_rank(Rt, X):
+        return False
     # Q = H_0 H_1 ... H_{n-1}, accumulated backwards on the identity
-    Q = np.zeros((m, m))
     for i in range(m):
-        Q[i, i] = 1.0
+        for j in range(m):
+            Q[i, j] = 1.0 if i == j else 0.0
     for k in range(n - 1, -1, -1):
         if beta[k] == 0.0:
             continue
@@ -158,111 +284,325 @@ def reduce_by_qr(W: np.ndarray, w: np.ndarray):
             d *= beta[k]
             for i in range(k, m):
                 Q[i, j] -= d * V[i, k]
-    Rt = np.empty((n, n))
-    for i in range(n):
-        for k in range(n):
-            Rt[i, k] = A[i, k] if k >= i else 0.0
-    ratio = singular_value_ratio(Rt)
     # R^T y = w by forward substitution, t_P = Q[:, :n] y
-    y = np.zeros(n)
-    if ratio > 0.0:
-        for i in range(n):
-            s = w[i]
-            for k in range(i):
-                s -= Rt[k, i] * y[k]
-            y[i] = s / Rt[i, i]
-    tP = np.zeros(m)
+    for i in range(n):
+        s = w[i]
+        for k in range(i):
+            s -= Rt[k, i] * y[k]
+        y[i] = s / Rt[i, i]
     for i in range(m):
         s = 0.0
         for k in range(n):
             s += Q[i, k] * y[k]
         tP[i] = s
-    N = np.empty((m, m - n))
     for i in range(m):
         for k in range(m - n):
             N[i, k] = Q[i, n + k]
-    return tP, N, ratio
+    return True
 
 
 @njit(cache=True)
-def solve_reduced(W, w, G, h, t_min, t_max):
-    """The TDA of ``W t = w, G t <= h`` for r = m - n <= 2.
+def qr_scratch(m, n):
+    """The scratch length :func:`reduce_by_qr` needs."""
+    return 2 * m * n + n + 2 * n * n + m * m + n
 
-    Returns (status, t (m,), lam (r,), t_P (m,), N (m, r), vertices (k, r), degenerate,
-    conflicts (c,) int64 row indices of G): status FEASIBLE (t, lam, vertices set),
-    INFEASIBLE (conflicts set), GENERAL (the caller runs the general path) or RANK."""
+
+@njit(cache=True)
+def _row_cables(q, m, row_base, base_start, base_cables):
+    """The columns of G's row q that may be non-zero: (first, last) into ``base_cables``
+    for a base row, or (-1, cable) for a cable-limit row."""
+    if q < 2 * m:
+        return -1, q if q < m else q - m
+    j = row_base[q]
+    return base_start[j], base_start[j + 1]
+
+
+@njit(cache=True)
+def solve_sparse(W, w, G, h, t_min, t_max, row_base, base_start, base_cables, out, full, ws):
+    """The TDA of ``W t = w, G t <= h`` for r = m - n <= 2, G with the structure of the
+    tension constraints (a cable-limit row has one entry, a base row those of its base's
+    cables). Writes into ``out``, as :func:`layout` places them, t and (with ``full``) the
+    slack h - G t, lam, t_P, N and the vertices; ``ws`` is scratch (:func:`solve_scratch`).
+    Only G's possibly non-zero entries are read. Returns (status, degenerate, vertex count,
+    conflict count, conflict row 0, conflict row 1): status FEASIBLE, INFEASIBLE, GENERAL
+    (the caller runs the general path) or RANK."""
     n, m = W.shape
     r = m - n
-    tP, N, ratio = reduce_by_qr(W, w)
-    none = np.empty(0, dtype=np.int64)
-    lam = np.zeros(r)
-    V = np.zeros((0, r))
-    if ratio < RANK_TOL:
-        return RANK, tP, lam, tP, N, V, False, none
+    R = G.shape[0]
+    o_s = m
+    o_l = o_s + R
+    o_tP = o_l + r
+    o_N = o_tP + m
+    o_V = o_N + m * r
+    tP = out[o_tP:o_tP + m]
+    N = out[o_N:o_N + m * r].reshape((m, r))
+    if not reduce_by_qr(W, w, tP, N, ws):
+        return RANK, False, 0, 0, -1, -1
     if r > 2:
-        return GENERAL, tP, lam, tP, N, V, False, none
-    A = matmul(G, N)
-    b = h - matvec(G, tP)
+        return GENERAL, False, 0, 0, -1, -1
     tmax = 1.0
     for i in range(m):
         tmax = max(tmax, abs(t_max[i]))
     tol = FEAS_TOL * tmax
-    worst = zero_constant_rows(A, b, G, tol)
+    # A = G N, b = h - G t_P over G's non-zero entries (as the dense products: adding the
+    # zeros changes no sum), rows constant on W t = w zeroed (planner.tensions.lambda_space.
+    # zero_constant_rows): |A_k| <= 1e-12 |G_k|
+    oq = qr_scratch(m, n)
+    A = ws[oq:oq + R * max(r, 1)].reshape((R, max(r, 1)))
+    b = ws[oq + R * max(r, 1):oq + R * max(r, 1) + R]
+    worst = -1
+    for q in range(R):
+        lo, hi = _row_cables(q, m, row_base, base_start, base_cables)
+        a0 = 0.0
+        a1 = 0.0
+        s = 0.0
+        g2 = 0.0
+        if lo < 0:
+            g = G[q, hi]
+            if r > 0:
+                a0 += g * N[hi, 0]
+            if r > 1:
+                a1 += g * N[hi, 1]
+            s += g * tP[hi]
+            g2 += g * g
+        else:
+            for c in range(lo, hi):
+                i = base_cables[c]
+                g = G[q, i]
+                if r > 0:
+                    a0 += g * N[i, 0]
+                if r > 1:
+                    a1 += g * N[i, 1]
+                s += g * tP[i]
+                g2 += g * g
+        bq = h[q] - s
+        if a0 * a0 + a1 * a1 <= 1e-24 * g2:
+            if bq < -tol:
+                if worst < 0 or bq < b[worst]:
+                    worst = q
+            elif bq < 0.0:
+                bq = 0.0  # holds within tol: as if dropped (0 <= b_k everywhere)
+            a0 = 0.0
+            a1 = 0.0
+        A[q, 0] = a0
+        if r > 1:
+            A[q, 1] = a1
+        b[q] = bq
     if worst >= 0:
-        c = np.empty(1, dtype=np.int64)
-        c[0] = worst
-        return INFEASIBLE, tP, lam, tP, N, V, False, c
+        return INFEASIBLE, False, 0, 1, worst, -1
+    lam = out[o_l:o_l + r]
     if r == 0:
-        return FEASIBLE, tP.copy(), lam, tP, N, np.zeros((1, 0)), True, none
-    if r == 1:
-        lo, hi, k_lo, k_hi = feasible_interval(A[:, 0], b, tol)
-        if lo > hi + tol:
+        nv = 1
+        degenerate = True
+    elif r == 1:
+        lo_, hi_, k_lo, k_hi = feasible_interval(A[:, 0], b, tol)
+        if lo_ > hi_ + tol:
             if k_lo < 0 or k_hi < 0:
-                return GENERAL, tP, lam, tP, N, V, False, none
-            a0, a1 = k_lo, k_hi
-            if a0 == a1:
-                c = np.empty(1, dtype=np.int64)
-                c[0] = a0
-            else:
-                c = np.empty(2, dtype=np.int64)
-                c[0], c[1] = min(a0, a1), max(a0, a1)
-            return INFEASIBLE, tP, lam, tP, N, V, False, c
-        lam[0] = 0.5 * (lo + hi)
-        V = np.empty((2, 1))
-        V[0, 0], V[1, 0] = lo, hi
-        degenerate = hi - lo <= tol
+                return GENERAL, False, 0, 0, -1, -1
+            if k_lo == k_hi:
+                return INFEASIBLE, False, 0, 1, k_lo, -1
+            return INFEASIBLE, False, 0, 2, min(k_lo, k_hi), max(k_lo, k_hi)
+        lam[0] = 0.5 * (lo_ + hi_)
+        out[o_V] = lo_
+        out[o_V + 1] = hi_
+        nv = 2
+        degenerate = hi_ - lo_ <= tol
     else:
         bound = search_half_width(tP, t_min, t_max)
         V, _ = clip_polygon(A, b, bound)
-        if V.shape[0] == 0:
-            return GENERAL, tP, lam, tP, N, V, False, none  # the conflict needs an LP
+        nv = V.shape[0]
+        if nv == 0:
+            return GENERAL, False, 0, 0, -1, -1  # the conflict needs an LP
         c2, area = polygon_centroid(V)
         lam[0], lam[1] = c2[0], c2[1]
         degenerate = area <= 1e-12 * bound * bound
-    t = tP + matvec(N, lam)
-    return FEASIBLE, t, lam, tP, N, V, degenerate, none
+        if full:
+            for v in range(nv):
+                out[o_V + 2 * v] = V[v, 0]
+                out[o_V + 2 * v + 1] = V[v, 1]
+    # t = t_P + N lam (as t_P + matvec(N, lam))
+    for i in range(m):
+        s = 0.0
+        for k in range(r):
+            s += N[i, k] * lam[k]
+        out[i] = tP[i] + s
+    if full:
+        for q in range(R):
+            lo, hi = _row_cables(q, m, row_base, base_start, base_cables)
+            s = h[q]
+            if lo < 0:
+                s -= G[q, hi] * out[hi]
+            else:
+                for c in range(lo, hi):
+                    i = base_cables[c]
+                    s -= G[q, i] * out[i]
+            out[o_s + q] = s
+    return FEASIBLE, degenerate, nv, 0, -1, -1
 
 
 @njit(cache=True)
-def statics_matrices(model_code, wrench_rows, cable_base, exit_local, anchor_local, t_min, t_max,
-                     base_mass, base_com, friction, contacts, n_contacts, base_has_cables, gravity,
-                     pose, bases, with_bases):
-    """W (n, m), G (R, m), h (R,) at a configuration (as :func:`planner.statics.snapshot.
-    statics_kernel`, from the arrays of :class:`planner.model.robot.RobotArrays`)."""
-    a, b, L, u = cable_geometry_of(model_code, cable_base, exit_local, anchor_local, pose, bases)
-    pos, _ = platform_frame(model_code, pose)
-    W = select_rows(wrench_matrix_full(b, u, pos), wrench_rows)
-    G, h = tension_constraints_of(cable_base, t_min, t_max, base_mass, base_com, friction, contacts,
-                                  n_contacts, base_has_cables, gravity, bases, a, u, with_bases)
-    return W, G, h
+def solve_scratch(m, n, R):
+    """The scratch length :func:`solve_sparse` needs."""
+    return qr_scratch(m, n) + R * max(m - n, 1) + R
+
+
+@njit(cache=True)
+def _base_memo(T, ri, g, bases, memo):
+    """What the statics take from the base layout alone, kept in ``memo`` (see
+    :func:`memo_size`) and recomputed only when ``bases`` differ from the ones it holds:
+    the exit points a (m, 3) as :func:`planner.statics.geometry.cable_geometry_of` computes
+    them, and per constraint row of :func:`planner.statics.base_stability.
+    tension_constraints_of` its constant parts (a tipping row's contact point and unit
+    edge, a sliding row's face normal) and h, by the same arithmetic. ``T`` is
+    :func:`_tables`' tuple, ``g`` gravity. Returns the views (a, rows (R, 4), h)."""
+    (_, cable_base, n_contacts, base_has_cables, _, _, _, _, exit_local, _, t_min, t_max, base_mass, base_com,
+     friction, contacts, _) = T
+    m, p, R = ri[_I_M], ri[_I_P], ri[_I_RFULL]
+    ob = 1
+    oa = ob + 3 * p
+    orow = oa + 3 * m
+    oh = orow + 4 * R
+    a = memo[oa:oa + 3 * m].reshape((m, 3))
+    rows = memo[orow:orow + 4 * R].reshape((R, 4))
+    h = memo[oh:oh + R]
+    same = memo[0] == 1.0
+    if same:
+        for j in range(p):
+            for k in range(3):
+                if memo[ob + 3 * j + k] != bases[j, k]:
+                    same = False
+    if same:
+        return a, rows, h
+    for j in range(p):
+        for k in range(3):
+            memo[ob + 3 * j + k] = bases[j, k]
+    for i in range(m):
+        j = cable_base[i]
+        c, s = np.cos(bases[j, 2]), np.sin(bases[j, 2])
+        e = exit_local[i]
+        a[i, 0] = bases[j, 0] + c * e[0] - s * e[1]
+        a[i, 1] = bases[j, 1] + s * e[0] + c * e[1]
+        a[i, 2] = e[2]
+    for i in range(m):
+        h[i] = -t_min[i]
+        h[m + i] = t_max[i]
+    row = 2 * m
+    for j in range(p):
+        if not base_has_cables[j]:
+            continue
+        x0, y0 = bases[j, 0], bases[j, 1]
+        c, s = np.cos(bases[j, 2]), np.sin(bases[j, 2])
+        W = base_mass[j] * g
+        gx = x0 + c * base_com[j, 0] - s * base_com[j, 1]
+        gy = y0 + s * base_com[j, 0] + c * base_com[j, 1]
+        nc = n_contacts[j]
+        for k in range(nc):
+            k1 = (k + 1) % nc
+            ckx = x0 + c * contacts[j, k, 0] - s * contacts[j, k, 1]
+            cky = y0 + s * contacts[j, k, 0] + c * contacts[j, k, 1]
+            cnx = x0 + c * contacts[j, k1, 0] - s * contacts[j, k1, 1]
+            cny = y0 + s * contacts[j, k1, 0] + c * contacts[j, k1, 1]
+            ex, ey = cnx - ckx, cny - cky
+            nrm = np.sqrt(ex * ex + ey * ey)
+            ex /= nrm
+            ey /= nrm
+            rows[row, 0], rows[row, 1], rows[row, 2], rows[row, 3] = ckx, cky, ex, ey
+            h[row] = W * (ex * (gy - cky) - ey * (gx - ckx))
+            row += 1
+        mu = friction[j]
+        if np.isfinite(mu):
+            for face in range(4):
+                lx = 1.0 if face == 0 else (-1.0 if face == 1 else 0.0)
+                ly = 1.0 if face == 2 else (-1.0 if face == 3 else 0.0)
+                rows[row, 0], rows[row, 1], rows[row, 2] = c * lx - s * ly, s * lx + c * ly, mu
+                h[row] = mu * W
+                row += 1
+        h[row] = W
+        row += 1
+    memo[0] = 1.0
+    return a, rows, h
+
+
+@njit(cache=True)
+def scratch_size(m, n, R):
+    """The scratch length of one TDA (:func:`solve_sparse`'s, then u, W, G and w)."""
+    return solve_scratch(m, n, R) + 3 * m + n * m + R * m + n
+
+
+@njit(cache=True)
+def _statics(T, ri, g, pose, bases, with_bases, memo, ws):
+    """W (n, m), G (R, m) (only its possibly non-zero entries set) and h (R,) at a
+    configuration, as :func:`planner.statics.snapshot.statics_kernel` computes them (the
+    same arithmetic: cable geometry, wrench matrix, tension constraints), with the base
+    layout's part from :func:`_base_memo`, into the scratch ``ws`` after
+    :func:`solve_sparse`'s part; also returns the platform frame (pos, rotation)."""
+    (wrench_rows, _, _, _, row_base, base_start, base_cables, row_kind, _, anchor_local, _, _, _, _, _, _,
+     _) = T
+    m, n, Rf = ri[_I_M], ri[_I_N], ri[_I_RFULL]
+    R = Rf if with_bases else 2 * m
+    a, rows, h_all = _base_memo(T, ri, g, bases, memo)
+    pos, Rot = platform_frame(ri[_I_CODE], pose)
+    o = solve_scratch(m, n, Rf)
+    u = ws[o:o + 3 * m].reshape((m, 3))
+    o += 3 * m
+    W = ws[o:o + n * m].reshape((n, m))
+    o += n * m
+    G = ws[o:o + R * m].reshape((R, m))
+    for i in range(m):
+        v = anchor_local[i]
+        b0 = pos[0] + Rot[0, 0] * v[0] + Rot[0, 1] * v[1] + Rot[0, 2] * v[2]
+        b1 = pos[1] + Rot[1, 0] * v[0] + Rot[1, 1] * v[1] + Rot[1, 2] * v[2]
+        b2 = pos[2] + Rot[2, 0] * v[0] + Rot[2, 1] * v[1] + Rot[2, 2] * v[2]
+        d0 = a[i, 0] - b0
+        d1 = a[i, 1] - b1
+        d2 = a[i, 2] - b2
+        L = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        Li = L if L > 0 else 1.0
+        ux, uy, uz = d0 / Li, d1 / Li, d2 / Li
+        u[i, 0], u[i, 1], u[i, 2] = ux, uy, uz
+        rx, ry, rz = b0 - pos[0], b1 - pos[1], b2 - pos[2]
+        for k in range(n):  # the platform model's rows of [u; (b - pos) x u]
+            row = wrench_rows[k]
+            if row == 0:
+                W[k, i] = ux
+            elif row == 1:
+                W[k, i] = uy
+            elif row == 2:
+                W[k, i] = uz
+            elif row == 3:
+                W[k, i] = ry * uz - rz * uy
+            elif row == 4:
+                W[k, i] = rz * ux - rx * uz
+            else:
+                W[k, i] = rx * uy - ry * ux
+        G[i, i] = -1.0
+        G[m + i, i] = 1.0
+    for q in range(2 * m, R):
+        kind = row_kind[q]
+        j = row_base[q]
+        for c in range(base_start[j], base_start[j + 1]):
+            i = base_cables[c]
+            if kind == _TIPPING:
+                dx, dy, dz = rows[q, 0] - a[i, 0], rows[q, 1] - a[i, 1], -a[i, 2]
+                cx = dy * u[i, 2] - dz * u[i, 1]
+                cy = dz * u[i, 0] - dx * u[i, 2]
+                G[q, i] = rows[q, 2] * cx + rows[q, 3] * cy
+            elif kind == _SLIDING:
+                G[q, i] = rows[q, 0] * u[i, 0] + rows[q, 1] * u[i, 1] - rows[q, 2] * u[i, 2]
+            else:
+                G[q, i] = -u[i, 2]
+    return W, G, h_all[:R], pos, Rot
 
 
 def layout(m: int, R: int, r: int) -> dict[str, tuple[int, int]]:
-    """Where :func:`tda_kernel` writes each output in its buffer: name -> (offset, size) for
-    ``t`` (m,), ``slack`` (R,), ``lam`` (r,), ``tP`` (m,), ``N`` (m, r) row-major and the
-    vertices ``V`` (at most R + 5, r) row-major; ``"size"`` the buffer length."""
+    """Where :func:`tda_single` writes each output in its buffer: name -> (offset, size) for
+    ``t`` (m,), ``slack`` (R,), ``lam`` (r,), ``tP`` (m,), ``N`` (m, r) row-major, the
+    vertices ``V`` (at most R + 5, r) row-major, then ``info``: the vertex count, the
+    degeneracy (0 or 1), the conflict count and the conflicting rows (as floats);
+    ``"size"`` the buffer length."""
     out, o = {}, 0
-    for name, size in (("t", m), ("slack", R), ("lam", r), ("tP", m), ("N", m * r), ("V", (R + 5) * r)):
+    for name, size in (("t", m), ("slack", R), ("lam", r), ("tP", m), ("N", m * r), ("V", (R + 5) * max(r, 1)),
+                       ("info", 5)):  # (as layout_size)
         out[name] = (o, size)
         o += size
     out["size"] = (o, 0)
@@ -270,75 +610,95 @@ def layout(m: int, R: int, r: int) -> dict[str, tuple[int, int]]:
 
 
 @njit(cache=True)
-def tda_kernel(model_code, wrench_rows, cable_base, exit_local, anchor_local, t_min, t_max,
-               base_mass, base_com, friction, contacts, n_contacts, base_has_cables, gravity,
-               platform_com, mass, external, pose, bases, with_bases, out):
+def tda_single(rf, ri, pose, bases, mass, external, with_bases, out):
     """The TDA at one configuration: platform ``pose`` (n_pose,), ``bases`` (p, 3), for the
-    weight of ``mass`` [kg] (platform and payload) at ``platform_com`` (3,) plus the
-    ``external`` wrench (6,) on the platform.
+    weight of ``mass`` [kg] (platform and payload) at the platform's com plus the
+    ``external`` wrench (6,) on the platform; ``rf``, ``ri`` from :func:`robot_tables`
+    (``rf`` also holds the memo of the last base layout and the scratch: single calls
+    hold the GIL, so they never overlap).
 
-    Writes t, the slack h - G t, lam, t_P, N and the vertices into ``out`` as :func:`layout`
-    places them (one buffer: returning six new arrays to Python would cost more than the
-    whole TDA) and returns (status, degenerate, vertex count, conflict count, conflict row 0,
-    conflict row 1)."""
-    W, G, h = statics_matrices(model_code, wrench_rows, cable_base, exit_local, anchor_local, t_min, t_max,
-                               base_mass, base_com, friction, contacts, n_contacts, base_has_cables, gravity,
-                               pose, bases, with_bases)
-    w6 = static_wrench_kernel(model_code, pose, platform_com, mass, gravity, external)
-    n = wrench_rows.shape[0]
-    w = np.empty(n)
+    Writes t, the slack h - G t, lam, t_P, N, the vertices and the info block into ``out``
+    as :func:`layout` places them (one buffer: returning six new arrays to Python would
+    cost more than the whole TDA) and returns the status (BAD_SHAPE when an array has the
+    wrong size)."""
+    m, p, n, Rf = ri[_I_M], ri[_I_P], ri[_I_N], ri[_I_RFULL]
+    R = Rf if with_bases else 2 * m
+    if pose.shape[0] != ri[_I_NPOSE] or bases.shape[0] != p or bases.shape[1] != 3 or external.shape[0] != 6 \
+            or out.shape[0] != layout_size(m, R, m - n):
+        return BAD_SHAPE
+    T = _tables(rf, ri)
+    om = ri[_I_MEMO]
+    ms = memo_size(m, p, Rf)
+    memo = rf[om:om + ms]
+    ws = rf[om + ms:om + ms + scratch_size(m, n, Rf)]
+    g = rf[_F_GRAVITY]
+    W, G, h, _, Rot = _statics(T, ri, g, pose, bases, with_bases, memo, ws)
+    (wrench_rows, _, _, _, row_base, base_start, base_cables, _, _, _, t_min, t_max, _, _, _, _, com) = T
+    # the required wrench as planner.statics.required_wrench.static_wrench_kernel computes it
+    r0 = Rot[0, 0] * com[0] + Rot[0, 1] * com[1] + Rot[0, 2] * com[2]
+    r1 = Rot[1, 0] * com[0] + Rot[1, 1] * com[1] + Rot[1, 2] * com[2]
+    fz = -mass * g
+    o = scratch_size(m, n, Rf) - n
+    w = ws[o:o + n]
     for k in range(n):
-        w[k] = w6[wrench_rows[k]]
-    status, t, lam, tP, N, V, degenerate, conflicts = solve_reduced(W, w, G, h, t_min, t_max)
-    m = t.shape[0]
-    R = h.shape[0]
-    r = lam.shape[0]
-    o = 0
-    for i in range(m):
-        out[o + i] = t[i]
-    o += m
-    for q in range(R):
-        s = h[q]
-        for i in range(m):
-            s -= G[q, i] * t[i]
-        out[o + q] = s
-    o += R
-    for k in range(r):
-        out[o + k] = lam[k]
-    o += r
-    for i in range(m):
-        out[o + i] = tP[i]
-    o += m
-    for i in range(m):
-        for k in range(r):
-            out[o + i * r + k] = N[i, k]
-    o += m * r
-    nv = V.shape[0]
-    for v in range(nv):
-        for k in range(r):
-            out[o + v * r + k] = V[v, k]
-    nc = conflicts.shape[0]
-    c0 = conflicts[0] if nc > 0 else -1
-    c1 = conflicts[1] if nc > 1 else -1
-    return status, degenerate, nv, nc, c0, c1
+        row = wrench_rows[k]
+        if row == 0:
+            w[k] = -external[0]
+        elif row == 1:
+            w[k] = -external[1]
+        elif row == 2:
+            w[k] = -(fz + external[2])
+        elif row == 3:
+            w[k] = -(r1 * fz + external[3])
+        elif row == 4:
+            w[k] = -(-r0 * fz + external[4])
+        else:
+            w[k] = -external[5]
+    status, degenerate, nv, nc, c0, c1 = solve_sparse(W, w, G, h, t_min, t_max, row_base, base_start, base_cables,
+                                                      out, True, ws)
+    o = out.shape[0] - 5
+    out[o] = nv
+    out[o + 1] = 1.0 if degenerate else 0.0
+    out[o + 2] = nc
+    out[o + 3] = c0
+    out[o + 4] = c1
+    return status
+
+
+@njit(cache=True)
+def layout_size(m, R, r):
+    """The length of :func:`layout`'s buffer."""
+    return m + R + r + m + m * r + (R + 5) * max(r, 1) + 5
 
 
 @njit(cache=True, parallel=True)
-def tda_batch_kernel(model_code, wrench_rows, cable_base, exit_local, anchor_local, t_min, t_max,
-                     base_mass, base_com, friction, contacts, n_contacts, base_has_cables, gravity,
-                     poses, bases, wrenches, with_bases, nchunk, out_t, out_status):
+def tda_batch(rf, ri, poses, bases, wrenches, with_bases, nchunk, out_t, out_status):
     """Tensions of K configurations: ``poses`` (K, n_pose), ``bases`` (K, p, 3), required
     wrenches ``wrenches`` (K, n) (given: they may include inertial terms); into ``out_t``
-    (K, m) (NaN unless FEASIBLE) and ``out_status`` (K,), split over ``nchunk`` chunks."""
+    (K, m) (NaN unless FEASIBLE) and ``out_status`` (K,), split over ``nchunk`` chunks (each
+    with its own scratch buffer and base-layout memo)."""
     K = poses.shape[0]
-    m = cable_base.shape[0]
+    m, p, n = ri[_I_M], ri[_I_P], ri[_I_N]
+    R = ri[_I_RFULL] if with_bases else 2 * m
+    size = layout_size(m, R, m - n)
+    msize = memo_size(m, p, ri[_I_RFULL])
+    wsize = scratch_size(m, n, ri[_I_RFULL])
+    g = rf[_F_GRAVITY]
     nchunk = max(1, min(K, nchunk))
     for ch in prange(nchunk):
+        T = _tables(rf, ri)
+        _, _, _, _, row_base, base_start, base_cables, _, _, _, t_min, t_max, _, _, _, _, _ = T
+        buf = np.empty(size)
+        memo = np.zeros(msize)
+        ws = np.empty(wsize)
         for k in range(ch * K // nchunk, (ch + 1) * K // nchunk):
-            W, G, h = statics_matrices(model_code, wrench_rows, cable_base, exit_local, anchor_local, t_min,
-                                       t_max, base_mass, base_com, friction, contacts, n_contacts,
-                                       base_has_cables, gravity, poses[k], bases[k], with_bases)
-            status, t, _, _, _, _, _, _ = solve_reduced(W, wrenches[k], G, h, t_min, t_max)
+            W, G, h, _, _ = _statics(T, ri, g, poses[k], bases[k], with_bases, memo, ws)
+            status, _, _, _, _, _ = solve_sparse(W, wrenches[k], G, h, t_min, t_max, row_base, base_start,
+                                                 base_cables, buf, False, ws)
             out_status[k] = status
             for i in range(m):
-                out_t[k, i] = t[i] if status == FEASIBLE else np.nan
+                out_t[k, i] = buf[i] if status == FEASIBLE else np.nan
+
+
+__all__ = ["FEASIBLE", "INFEASIBLE", "GENERAL", "RANK", "BAD_SHAPE", "robot_tables", "layout", "tda_single",
+           "tda_batch", "reduce_by_qr", "singular_value_ratio"]

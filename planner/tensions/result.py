@@ -47,6 +47,78 @@ class TensionDistribution:
         return {k: float(v) for k, v in zip(self.labels, self.slack)}
 
 
+class _FromBuffer:
+    """A field of a :class:`BufferedDistribution` made on first access from the kernel's
+    buffer and then kept in the instance (a non-data descriptor: the instance's value, once
+    there, is read directly; the dataclass' own ``__init__``, as in ``dataclasses.replace``,
+    sets it like any field)."""
+
+    def __init__(self, make):
+        self.make = make
+        self.name = make.__name__
+
+    def __get__(self, obj, owner=None):
+        if obj is None:
+            return self
+        value = self.make(obj.__dict__["_buffer"], obj.__dict__["_layout"])
+        obj.__dict__[self.name] = value
+        return value
+
+
+def _field(make):
+    return _FromBuffer(make)
+
+
+class BufferedDistribution(TensionDistribution):
+    """A feasible :class:`TensionDistribution` of the compiled TDA: the kernel wrote every
+    array into one buffer, and each field but ``feasible`` and ``conflicts`` (the same for
+    every feasible answer) is made on first access from the buffer (six array views cost
+    as much as the kernel; most callers read the tensions only). ``_layout`` = (offsets of
+    t, slack, lam, t_P, N, the vertices, m, r, offset of the info block, R, labels, method).
+    """
+
+    feasible = True
+    conflicts = ()
+
+    @_field
+    def tensions(buf, lay):
+        return buf[lay[0]:lay[0] + lay[6]]
+
+    @_field
+    def slack(buf, lay):
+        return buf[lay[1]:lay[1] + lay[9]]
+
+    @_field
+    def lam(buf, lay):
+        return buf[lay[2]:lay[2] + lay[7]]
+
+    @_field
+    def particular(buf, lay):
+        return buf[lay[3]:lay[3] + lay[6]]
+
+    @_field
+    def nullspace(buf, lay):
+        m, r = lay[6], lay[7]
+        return buf[lay[4]:lay[4] + m * r].reshape(m, r)
+
+    @_field
+    def vertices(buf, lay):
+        r, nv = lay[7], int(buf[lay[8]])
+        return buf[lay[5]:lay[5] + nv * r].reshape(nv, r)
+
+    @_field
+    def degenerate(buf, lay):
+        return bool(buf[lay[8] + 1] != 0.0)
+
+    @_field
+    def labels(buf, lay):
+        return lay[10]
+
+    @_field
+    def method(buf, lay):
+        return lay[11]
+
+
 def distribution(feasible, tensions, slack, labels, conflicts, method, degenerate, lam, particular,
                  nullspace, vertices) -> TensionDistribution:
     """A :class:`TensionDistribution` built without the dataclass' field-by-field frozen
