@@ -34,26 +34,33 @@ _F64 = np.dtype(np.float64)
 _new = object.__new__
 
 
-def _as_given(a) -> np.ndarray:
-    """``a`` itself when it is a C-contiguous float64 array (read-only or not), else a copy."""
-    if type(a) is np.ndarray and a.dtype is _F64 and a.flags.c_contiguous:
-        return a
-    return np.array(a, dtype=np.float64)
+def _kernel_array(a, ndim: int, what: str) -> np.ndarray:
+    """``a`` as a float64 array of ``ndim`` dimensions (any strides), or InputError."""
+    a = np.asarray(a, dtype=np.float64)
+    if a.ndim != ndim:
+        raise InputError("configuration", what, f"expected an array of {ndim} dimension(s), got shape {a.shape}")
+    return a
 
 
 _ENTRY: list = []  # tda_single's compiled entry point, once found
+_ND = np.ndarray
 
 
-def _entry_point(args):
-    """The compiled entry point of :func:`tda_single` for ``args``' types (compiled or
-    loaded from the cache by a first call through the dispatcher). Every later call passes
-    arguments of the same layout (C-contiguous float64 arrays of the same dimensions, a
-    float, a bool; read-only or not), which the entry point unboxes without typing them."""
+def _entry_point():
+    """The compiled entry point of :func:`tda_single` (compiled, or loaded from numba's
+    cache), for the pose, bases and external wrench as read-only float64 arrays of any
+    strides. It unboxes its arguments without typing them, so every call must pass
+    arrays of these dtypes and dimensions (writeable ones are laid out the same)."""
     if not _ENTRY:
-        tda_single(*args)
-        sig = tuple(numba.typeof(a) for a in args)
-        cres = tda_single.overloads.get(sig)
-        _ENTRY.append(cres.entry_point if cres is not None else tda_single)
+        from numba import types
+
+        def ro(ndim):
+            return types.Array(types.float64, ndim, "A", readonly=True)
+
+        sig = (types.Array(types.float64, 1, "C"), types.Array(types.int64, 1, "C"), ro(1), ro(2), types.float64,
+               ro(1), types.boolean, types.Array(types.float64, 1, "C"))
+        tda_single.compile(sig)
+        _ENTRY.append(tda_single.overloads[sig].entry_point)
     return _ENTRY[0]
 
 
@@ -90,19 +97,23 @@ class TdaEvaluator:
             raise InputError("payload", "", f"must be a number >= 0 kg, got {payload}")
         if not self.fast:
             return self._general(config, payload, external, base_conditions)
-        pose = _as_given(config.platform)
-        bases = _as_given(config.bases)
-        ext = self._no_external if external is None else _as_given(external)
-        if pose.ndim != 1 or bases.ndim != 2 or ext.ndim != 1:  # (the sizes: in the kernel)
-            raise InputError("configuration", "", f"expected a platform pose (n_pose,), bases (p, 3) and an external "
-                             f"wrench (6,); got shapes {pose.shape}, {bases.shape} and {ext.shape}")
+        pose = config.platform
+        if pose.__class__ is not _ND or pose.dtype is not _F64 or pose.ndim != 1:
+            pose = _kernel_array(pose, 1, "platform")
+        bases = config.bases
+        if bases.__class__ is not _ND or bases.dtype is not _F64 or bases.ndim != 2:
+            bases = _kernel_array(bases, 2, "bases")
+        if external is None:
+            ext = self._no_external
+        else:
+            ext = _kernel_array(external, 1, "external")
         bc = base_conditions is True or bool(base_conditions)
         lay, size = self._per_rows[bc]
         out = np.empty(size)
-        args = (self._rf, self._ri, pose, bases, self._mass + payload, ext, bc, out)
         call = self._call
         if call is None:
-            call = self._call = _entry_point(args)
+            call = self._call = _entry_point()
+        args = (self._rf, self._ri, pose, bases, self._mass + payload, ext, bc, out)
         status = call(*args)
         if status == FEASIBLE:
             td = _new(BufferedDistribution)

@@ -35,8 +35,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from planner.statics.frames import platform_frame
-from planner.tensions.interval import feasible_interval
+from planner.tensions.interval import TIE
 from planner.tensions.lambda_space import RANK_TOL, search_half_width
 from planner.tensions.polygon import clip_polygon, polygon_centroid
 
@@ -186,118 +185,118 @@ def singular_value_ratio(R: np.ndarray) -> float:
 
 
 @njit(cache=True)
-def full_rank(Rt: np.ndarray, X: np.ndarray) -> bool:
-    """Whether the upper-triangular Rt (n, n) has s_min / s_max >= RANK_TOL: by the bound
-    1 / (|Rt|_F |Rt^-1|_F) <= s_min / s_max when it clears the threshold by RANK_MARGIN
-    (a back substitution into the scratch X (n, n)), else by :func:`singular_value_ratio`."""
-    n = Rt.shape[0]
+def full_rank(ws, oR, oX, n) -> bool:
+    """Whether the upper-triangular Rt (n, n), row-major at ``ws[oR:]``, has s_min / s_max
+    >= RANK_TOL: by the bound 1 / (|Rt|_F |Rt^-1|_F) <= s_min / s_max when it clears the
+    threshold by RANK_MARGIN (a back substitution into ``ws[oX:]``), else by
+    :func:`singular_value_ratio`."""
     f2 = 0.0
+    exact = False
     for i in range(n):
         for k in range(i, n):
-            f2 += Rt[i, k] * Rt[i, k]
-        if Rt[i, i] == 0.0:
-            return not singular_value_ratio(Rt) < RANK_TOL
-    # |Rt^-1|_F by columns of the inverse: Rt X = I, X upper triangular (the lower part unused)
-    for j in range(n):
-        X[j, j] = 1.0 / Rt[j, j]
-        for i in range(j - 1, -1, -1):
-            s = 0.0
-            for k in range(i + 1, j + 1):
-                s += Rt[i, k] * X[k, j]
-            X[i, j] = -s / Rt[i, i]
-    g2 = 0.0
-    for i in range(n):
-        for j in range(i, n):
-            g2 += X[i, j] * X[i, j]
-    bound = 1.0 / np.sqrt(f2 * g2)
-    if bound >= RANK_MARGIN * RANK_TOL:  # (NaN and inf fall through to the exact test)
-        return True
+            f2 += ws[oR + i * n + k] * ws[oR + i * n + k]
+        if ws[oR + i * n + i] == 0.0:
+            exact = True
+    if not exact:
+        # |Rt^-1|_F by columns of the inverse: Rt X = I, X upper triangular
+        for j in range(n):
+            ws[oX + j * n + j] = 1.0 / ws[oR + j * n + j]
+            for i in range(j - 1, -1, -1):
+                s = 0.0
+                for k in range(i + 1, j + 1):
+                    s += ws[oR + i * n + k] * ws[oX + k * n + j]
+                ws[oX + i * n + j] = -s / ws[oR + i * n + i]
+        g2 = 0.0
+        for i in range(n):
+            for j in range(i, n):
+                g2 += ws[oX + i * n + j] * ws[oX + i * n + j]
+        bound = 1.0 / np.sqrt(f2 * g2)
+        if bound >= RANK_MARGIN * RANK_TOL:  # (NaN and inf fall through to the exact test)
+            return True
+    Rt = ws[oR:oR + n * n].reshape((n, n))
     return not singular_value_ratio(Rt) < RANK_TOL  # (as the test before this bound, for NaN too)
 
 
 @njit(cache=True)
-def reduce_by_qr(W: np.ndarray, w: np.ndarray, tP: np.ndarray, N: np.ndarray, ws: np.ndarray) -> bool:
-    """Into ``tP`` (m,) the minimum-norm solution of W t = w and into ``N`` (m, r) an
-    orthonormal null-space basis, from a Householder QR of W^T (m, n), n <= m, with the
-    scratch ``ws`` (at least :func:`qr_scratch` long). Returns False (``tP`` and ``N``
-    unset) when W's singular-value ratio is below RANK_TOL."""
+def reduce_by_qr(W, w, out, o_tP, o_N, ws) -> bool:
+    """Into ``out[o_tP:o_tP + m]`` the minimum-norm solution t_P of W t = w and into
+    ``out[o_N:]`` (m, r) row-major an orthonormal null-space basis N, from a Householder QR
+    of W^T (m, n), n <= m, with the scratch ``ws`` (:func:`qr_scratch`; flat indices, no
+    views: each view costs a reference count). Returns False (t_P and N unset) when W's
+    singular-value ratio is below RANK_TOL."""
     n, m = W.shape
-    o = 0
-    A = ws[o:o + m * n].reshape((m, n))
-    o += m * n
-    V = ws[o:o + m * n].reshape((m, n))  # Householder vectors (rows >= k of column k)
-    o += m * n
-    beta = ws[o:o + n]
-    o += n
-    Rt = ws[o:o + n * n].reshape((n, n))
-    o += n * n
-    X = ws[o:o + n * n].reshape((n, n))
-    o += n * n
-    Q = ws[o:o + m * m].reshape((m, m))
-    o += m * m
-    y = ws[o:o + n]
+    r = m - n
+    oA = 0  # W^T (m, n), reduced in place
+    oV = oA + m * n  # Householder vectors (rows >= k of column k)
+    ob = oV + m * n  # beta (n,)
+    oR = ob + n  # Rt (n, n)
+    oX = oR + n * n  # Rt^-1 (n, n)
+    oQ = oX + n * n  # Q (m, m)
+    oy = oQ + m * m  # y (n,)
     for i in range(m):
         for k in range(n):
-            A[i, k] = W[k, i]
+            ws[oA + i * n + k] = W[k, i]
     for k in range(n):
-        beta[k] = 0.0
+        ws[ob + k] = 0.0
     for k in range(n):
         norm = 0.0
         for i in range(k, m):
-            norm += A[i, k] * A[i, k]
+            norm += ws[oA + i * n + k] * ws[oA + i * n + k]
         norm = np.sqrt(norm)
         if norm == 0.0:
             continue
-        alpha = -norm if A[k, k] >= 0.0 else norm
+        alpha = -norm if ws[oA + k * n + k] >= 0.0 else norm
         vv = 0.0
         for i in range(k, m):
-            V[i, k] = A[i, k]
-        V[k, k] -= alpha
+            ws[oV + i * n + k] = ws[oA + i * n + k]
+        ws[oV + k * n + k] -= alpha
         for i in range(k, m):
-            vv += V[i, k] * V[i, k]
+            vv += ws[oV + i * n + k] * ws[oV + i * n + k]
         if vv == 0.0:
             continue
-        beta[k] = 2.0 / vv
+        bk = 2.0 / vv
+        ws[ob + k] = bk
         for j in range(k, n):
             d = 0.0
             for i in range(k, m):
-                d += V[i, k] * A[i, j]
-            d *= beta[k]
+                d += ws[oV + i * n + k] * ws[oA + i * n + j]
+            d *= bk
             for i in range(k, m):
-                A[i, j] -= d * V[i, k]
+                ws[oA + i * n + j] -= d * ws[oV + i * n + k]
     for i in range(n):
         for k in range(n):
-            Rt[i, k] = A[i, k] if k >= i else 0.0
-    if not full_rank(Rt, X):
+            ws[oR + i * n + k] = ws[oA + i * n + k] if k >= i else 0.0
+    if not full_rank(ws, oR, oX, n):
         return False
     # Q = H_0 H_1 ... H_{n-1}, accumulated backwards on the identity
     for i in range(m):
         for j in range(m):
-            Q[i, j] = 1.0 if i == j else 0.0
+            ws[oQ + i * m + j] = 1.0 if i == j else 0.0
     for k in range(n - 1, -1, -1):
-        if beta[k] == 0.0:
+        bk = ws[ob + k]
+        if bk == 0.0:
             continue
         for j in range(k, m):
             d = 0.0
             for i in range(k, m):
-                d += V[i, k] * Q[i, j]
-            d *= beta[k]
+                d += ws[oV + i * n + k] * ws[oQ + i * m + j]
+            d *= bk
             for i in range(k, m):
-                Q[i, j] -= d * V[i, k]
+                ws[oQ + i * m + j] -= d * ws[oV + i * n + k]
     # R^T y = w by forward substitution, t_P = Q[:, :n] y
     for i in range(n):
         s = w[i]
         for k in range(i):
-            s -= Rt[k, i] * y[k]
-        y[i] = s / Rt[i, i]
+            s -= ws[oR + k * n + i] * ws[oy + k]
+        ws[oy + i] = s / ws[oR + i * n + i]
     for i in range(m):
         s = 0.0
         for k in range(n):
-            s += Q[i, k] * y[k]
-        tP[i] = s
+            s += ws[oQ + i * m + k] * ws[oy + k]
+        out[o_tP + i] = s
     for i in range(m):
-        for k in range(m - n):
-            N[i, k] = Q[i, n + k]
+        for k in range(r):
+            out[o_N + i * r + k] = ws[oQ + i * m + n + k]
     return True
 
 
@@ -308,22 +307,24 @@ def qr_scratch(m, n):
 
 
 @njit(cache=True)
-def _row_cables(q, m, row_base, base_start, base_cables):
+def _row_cables(q, m, ri):
     """The columns of G's row q that may be non-zero: (first, last) into ``base_cables``
-    for a base row, or (-1, cable) for a cable-limit row."""
+    (at ``ri[ri[_I_OFF + 6]:]``) for a base row, or (-1, cable) for a cable-limit row."""
     if q < 2 * m:
         return -1, q if q < m else q - m
-    j = row_base[q]
-    return base_start[j], base_start[j + 1]
+    j = ri[ri[_I_OFF + 4] + q]
+    o = ri[_I_OFF + 5]
+    return ri[o + j], ri[o + j + 1]
 
 
 @njit(cache=True)
-def solve_sparse(W, w, G, h, t_min, t_max, row_base, base_start, base_cables, out, full, ws):
+def solve_sparse(W, w, G, h, rf, ri, out, full, ws):
     """The TDA of ``W t = w, G t <= h`` for r = m - n <= 2, G with the structure of the
     tension constraints (a cable-limit row has one entry, a base row those of its base's
     cables). Writes into ``out``, as :func:`layout` places them, t and (with ``full``) the
     slack h - G t, lam, t_P, N and the vertices; ``ws`` is scratch (:func:`solve_scratch`).
-    Only G's possibly non-zero entries are read. Returns (status, degenerate, vertex count,
+    Only G's possibly non-zero entries are read; the cable limits and G's structure come from
+    the robot's tables ``rf``, ``ri``. Returns (status, degenerate, vertex count,
     conflict count, conflict row 0, conflict row 1): status FEASIBLE, INFEASIBLE, GENERAL
     (the caller runs the general path) or RANK."""
     n, m = W.shape
@@ -334,25 +335,26 @@ def solve_sparse(W, w, G, h, t_min, t_max, row_base, base_start, base_cables, ou
     o_tP = o_l + r
     o_N = o_tP + m
     o_V = o_N + m * r
-    tP = out[o_tP:o_tP + m]
-    N = out[o_N:o_N + m * r].reshape((m, r))
-    if not reduce_by_qr(W, w, tP, N, ws):
+    if not reduce_by_qr(W, w, out, o_tP, o_N, ws):
         return RANK, False, 0, 0, -1, -1
     if r > 2:
         return GENERAL, False, 0, 0, -1, -1
+    o_tmin = ri[_I_OFF + len(_INT_ARRAYS) + 2]
+    o_tmax = ri[_I_OFF + len(_INT_ARRAYS) + 3]
+    o_bc = ri[_I_OFF + 6]
     tmax = 1.0
     for i in range(m):
-        tmax = max(tmax, abs(t_max[i]))
+        tmax = max(tmax, abs(rf[o_tmax + i]))
     tol = FEAS_TOL * tmax
     # A = G N, b = h - G t_P over G's non-zero entries (as the dense products: adding the
     # zeros changes no sum), rows constant on W t = w zeroed (planner.tensions.lambda_space.
     # zero_constant_rows): |A_k| <= 1e-12 |G_k|
-    oq = qr_scratch(m, n)
-    A = ws[oq:oq + R * max(r, 1)].reshape((R, max(r, 1)))
-    b = ws[oq + R * max(r, 1):oq + R * max(r, 1) + R]
+    rr = max(r, 1)
+    oA = qr_scratch(m, n)
+    ob = oA + R * rr
     worst = -1
     for q in range(R):
-        lo, hi = _row_cables(q, m, row_base, base_start, base_cables)
+        lo, hi = _row_cables(q, m, ri)
         a0 = 0.0
         a1 = 0.0
         s = 0.0
@@ -360,61 +362,83 @@ def solve_sparse(W, w, G, h, t_min, t_max, row_base, base_start, base_cables, ou
         if lo < 0:
             g = G[q, hi]
             if r > 0:
-                a0 += g * N[hi, 0]
+                a0 += g * out[o_N + hi * r]
             if r > 1:
-                a1 += g * N[hi, 1]
-            s += g * tP[hi]
+                a1 += g * out[o_N + hi * r + 1]
+            s += g * out[o_tP + hi]
             g2 += g * g
         else:
             for c in range(lo, hi):
-                i = base_cables[c]
+                i = ri[o_bc + c]
                 g = G[q, i]
                 if r > 0:
-                    a0 += g * N[i, 0]
+                    a0 += g * out[o_N + i * r]
                 if r > 1:
-                    a1 += g * N[i, 1]
-                s += g * tP[i]
+                    a1 += g * out[o_N + i * r + 1]
+                s += g * out[o_tP + i]
                 g2 += g * g
         bq = h[q] - s
         if a0 * a0 + a1 * a1 <= 1e-24 * g2:
             if bq < -tol:
-                if worst < 0 or bq < b[worst]:
+                if worst < 0 or bq < ws[ob + worst]:
                     worst = q
             elif bq < 0.0:
                 bq = 0.0  # holds within tol: as if dropped (0 <= b_k everywhere)
             a0 = 0.0
             a1 = 0.0
-        A[q, 0] = a0
+        ws[oA + q * rr] = a0
         if r > 1:
-            A[q, 1] = a1
-        b[q] = bq
+            ws[oA + q * rr + 1] = a1
+        ws[ob + q] = bq
     if worst >= 0:
         return INFEASIBLE, False, 0, 1, worst, -1
-    lam = out[o_l:o_l + r]
     if r == 0:
         nv = 1
         degenerate = True
     elif r == 1:
-        lo_, hi_, k_lo, k_hi = feasible_interval(A[:, 0], b, tol)
+        # feasible_interval on (A[:, 0], b), inlined over the flat scratch
+        lo_, hi_ = -np.inf, np.inf
+        k_lo, k_hi = -1, -1
+        single = -1
+        for k in range(R):
+            ak = ws[oA + k]
+            bk = ws[ob + k]
+            if ak > 0.0:
+                v = bk / ak
+                if v < hi_:
+                    if not v >= hi_ - TIE * (1.0 + abs(v)):
+                        k_hi = k
+                    hi_ = v
+            elif ak < 0.0:
+                v = bk / ak
+                if v > lo_:
+                    if not v <= lo_ + TIE * (1.0 + abs(v)):
+                        k_lo = k
+                    lo_ = v
+            elif bk < -tol:
+                single = k
+                break
+        if single >= 0:
+            lo_, hi_, k_lo, k_hi = np.inf, -np.inf, single, single
         if lo_ > hi_ + tol:
             if k_lo < 0 or k_hi < 0:
                 return GENERAL, False, 0, 0, -1, -1
             if k_lo == k_hi:
                 return INFEASIBLE, False, 0, 1, k_lo, -1
             return INFEASIBLE, False, 0, 2, min(k_lo, k_hi), max(k_lo, k_hi)
-        lam[0] = 0.5 * (lo_ + hi_)
+        out[o_l] = 0.5 * (lo_ + hi_)
         out[o_V] = lo_
         out[o_V + 1] = hi_
         nv = 2
         degenerate = hi_ - lo_ <= tol
     else:
-        bound = search_half_width(tP, t_min, t_max)
-        V, _ = clip_polygon(A, b, bound)
+        bound = search_half_width(out[o_tP:o_tP + m], rf[o_tmin:o_tmin + m], rf[o_tmax:o_tmax + m])
+        V, _ = clip_polygon(ws[oA:oA + 2 * R].reshape((R, 2)), ws[ob:ob + R], bound)
         nv = V.shape[0]
         if nv == 0:
             return GENERAL, False, 0, 0, -1, -1  # the conflict needs an LP
         c2, area = polygon_centroid(V)
-        lam[0], lam[1] = c2[0], c2[1]
+        out[o_l], out[o_l + 1] = c2[0], c2[1]
         degenerate = area <= 1e-12 * bound * bound
         if full:
             for v in range(nv):
@@ -424,17 +448,17 @@ def solve_sparse(W, w, G, h, t_min, t_max, row_base, base_start, base_cables, ou
     for i in range(m):
         s = 0.0
         for k in range(r):
-            s += N[i, k] * lam[k]
-        out[i] = tP[i] + s
+            s += out[o_N + i * r + k] * out[o_l + k]
+        out[i] = out[o_tP + i] + s
     if full:
         for q in range(R):
-            lo, hi = _row_cables(q, m, row_base, base_start, base_cables)
+            lo, hi = _row_cables(q, m, ri)
             s = h[q]
             if lo < 0:
                 s -= G[q, hi] * out[hi]
             else:
                 for c in range(lo, hi):
-                    i = base_cables[c]
+                    i = ri[o_bc + c]
                     s -= G[q, i] * out[i]
             out[o_s + q] = s
     return FEASIBLE, degenerate, nv, 0, -1, -1
@@ -447,16 +471,14 @@ def solve_scratch(m, n, R):
 
 
 @njit(cache=True)
-def _base_memo(T, ri, g, bases, memo):
+def _base_memo(rf, ri, g, bases, memo):
     """What the statics take from the base layout alone, kept in ``memo`` (see
     :func:`memo_size`) and recomputed only when ``bases`` differ from the ones it holds:
     the exit points a (m, 3) as :func:`planner.statics.geometry.cable_geometry_of` computes
     them, and per constraint row of :func:`planner.statics.base_stability.
     tension_constraints_of` its constant parts (a tipping row's contact point and unit
-    edge, a sliding row's face normal) and h, by the same arithmetic. ``T`` is
-    :func:`_tables`' tuple, ``g`` gravity. Returns the views (a, rows (R, 4), h)."""
-    (_, cable_base, n_contacts, base_has_cables, _, _, _, _, exit_local, _, t_min, t_max, base_mass, base_com,
-     friction, contacts, _) = T
+    edge, a sliding row's face normal) and h, by the same arithmetic; ``g`` is gravity.
+    Returns the views (a, rows (R, 4), h)."""
     m, p, R = ri[_I_M], ri[_I_P], ri[_I_RFULL]
     ob = 1
     oa = ob + 3 * p
@@ -473,6 +495,8 @@ def _base_memo(T, ri, g, bases, memo):
                     same = False
     if same:
         return a, rows, h
+    (_, cable_base, n_contacts, base_has_cables, _, _, _, _, exit_local, _, t_min, t_max, base_mass, base_com,
+     friction, contacts, _) = _tables(rf, ri)
     for j in range(p):
         for k in range(3):
             memo[ob + 3 * j + k] = bases[j, k]
@@ -530,18 +554,40 @@ def scratch_size(m, n, R):
 
 
 @njit(cache=True)
-def _statics(T, ri, g, pose, bases, with_bases, memo, ws):
+def _frame(code, pose):
+    """:func:`planner.statics.frames.platform_frame` as 12 scalars (pos, then the rotation
+    row by row), by the same arithmetic, without its two arrays."""
+    if code == 0:
+        return pose[0], 0.0, pose[1], 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+    if code == 1:
+        c, s = np.cos(pose[2]), np.sin(pose[2])
+        return pose[0], 0.0, pose[1], c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c
+    if code == 2:
+        return pose[0], pose[1], pose[2], 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+    # planner.statics.frames.rotation_rpy
+    roll, pitch, yaw = pose[3], pose[4], pose[5]
+    cr, sr = np.cos(roll), np.sin(roll)
+    cp, sp = np.cos(pitch), np.sin(pitch)
+    cy, sy = np.cos(yaw), np.sin(yaw)
+    return (pose[0], pose[1], pose[2], cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
+            sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr, -sp, cp * sr, cp * cr)
+
+
+@njit(cache=True)
+def _statics(rf, ri, g, pose, bases, with_bases, memo, ws):
     """W (n, m), G (R, m) (only its possibly non-zero entries set) and h (R,) at a
     configuration, as :func:`planner.statics.snapshot.statics_kernel` computes them (the
     same arithmetic: cable geometry, wrench matrix, tension constraints), with the base
     layout's part from :func:`_base_memo`, into the scratch ``ws`` after
-    :func:`solve_sparse`'s part; also returns the platform frame (pos, rotation)."""
-    (wrench_rows, _, _, _, row_base, base_start, base_cables, row_kind, _, anchor_local, _, _, _, _, _, _,
-     _) = T
+    :func:`solve_sparse`'s part. Returns (W, G, h, the rotation's first two rows' products
+    with the platform com: r0, r1)."""
     m, n, Rf = ri[_I_M], ri[_I_N], ri[_I_RFULL]
     R = Rf if with_bases else 2 * m
-    a, rows, h_all = _base_memo(T, ri, g, bases, memo)
-    pos, Rot = platform_frame(ri[_I_CODE], pose)
+    o_wr, o_rb, o_bs, o_bc, o_rk = ri[_I_OFF], ri[_I_OFF + 4], ri[_I_OFF + 5], ri[_I_OFF + 6], ri[_I_OFF + 7]
+    f = _I_OFF + len(_INT_ARRAYS)
+    o_an, o_com = ri[f + 1], ri[f + 8]
+    a, rows, h_all = _base_memo(rf, ri, g, bases, memo)
+    p0, p1, p2, R00, R01, R02, R10, R11, R12, R20, R21, R22 = _frame(ri[_I_CODE], pose)
     o = solve_scratch(m, n, Rf)
     u = ws[o:o + 3 * m].reshape((m, 3))
     o += 3 * m
@@ -549,10 +595,10 @@ def _statics(T, ri, g, pose, bases, with_bases, memo, ws):
     o += n * m
     G = ws[o:o + R * m].reshape((R, m))
     for i in range(m):
-        v = anchor_local[i]
-        b0 = pos[0] + Rot[0, 0] * v[0] + Rot[0, 1] * v[1] + Rot[0, 2] * v[2]
-        b1 = pos[1] + Rot[1, 0] * v[0] + Rot[1, 1] * v[1] + Rot[1, 2] * v[2]
-        b2 = pos[2] + Rot[2, 0] * v[0] + Rot[2, 1] * v[1] + Rot[2, 2] * v[2]
+        v0, v1, v2 = rf[o_an + 3 * i], rf[o_an + 3 * i + 1], rf[o_an + 3 * i + 2]
+        b0 = p0 + R00 * v0 + R01 * v1 + R02 * v2
+        b1 = p1 + R10 * v0 + R11 * v1 + R12 * v2
+        b2 = p2 + R20 * v0 + R21 * v1 + R22 * v2
         d0 = a[i, 0] - b0
         d1 = a[i, 1] - b1
         d2 = a[i, 2] - b2
@@ -560,9 +606,9 @@ def _statics(T, ri, g, pose, bases, with_bases, memo, ws):
         Li = L if L > 0 else 1.0
         ux, uy, uz = d0 / Li, d1 / Li, d2 / Li
         u[i, 0], u[i, 1], u[i, 2] = ux, uy, uz
-        rx, ry, rz = b0 - pos[0], b1 - pos[1], b2 - pos[2]
+        rx, ry, rz = b0 - p0, b1 - p1, b2 - p2
         for k in range(n):  # the platform model's rows of [u; (b - pos) x u]
-            row = wrench_rows[k]
+            row = ri[o_wr + k]
             if row == 0:
                 W[k, i] = ux
             elif row == 1:
@@ -578,10 +624,10 @@ def _statics(T, ri, g, pose, bases, with_bases, memo, ws):
         G[i, i] = -1.0
         G[m + i, i] = 1.0
     for q in range(2 * m, R):
-        kind = row_kind[q]
-        j = row_base[q]
-        for c in range(base_start[j], base_start[j + 1]):
-            i = base_cables[c]
+        kind = ri[o_rk + q]
+        j = ri[o_rb + q]
+        for c in range(ri[o_bs + j], ri[o_bs + j + 1]):
+            i = ri[o_bc + c]
             if kind == _TIPPING:
                 dx, dy, dz = rows[q, 0] - a[i, 0], rows[q, 1] - a[i, 1], -a[i, 2]
                 cx = dy * u[i, 2] - dz * u[i, 1]
@@ -591,7 +637,11 @@ def _statics(T, ri, g, pose, bases, with_bases, memo, ws):
                 G[q, i] = rows[q, 0] * u[i, 0] + rows[q, 1] * u[i, 1] - rows[q, 2] * u[i, 2]
             else:
                 G[q, i] = -u[i, 2]
-    return W, G, h_all[:R], pos, Rot
+    c0, c1, c2 = rf[o_com], rf[o_com + 1], rf[o_com + 2]
+    # R @ com as planner.statics.required_wrench.static_wrench_kernel computes it
+    r0 = R00 * c0 + R01 * c1 + R02 * c2
+    r1 = R10 * c0 + R11 * c1 + R12 * c2
+    return W, G, h_all[:R], r0, r1
 
 
 def layout(m: int, R: int, r: int) -> dict[str, tuple[int, int]]:
@@ -626,22 +676,19 @@ def tda_single(rf, ri, pose, bases, mass, external, with_bases, out):
     if pose.shape[0] != ri[_I_NPOSE] or bases.shape[0] != p or bases.shape[1] != 3 or external.shape[0] != 6 \
             or out.shape[0] != layout_size(m, R, m - n):
         return BAD_SHAPE
-    T = _tables(rf, ri)
     om = ri[_I_MEMO]
     ms = memo_size(m, p, Rf)
     memo = rf[om:om + ms]
     ws = rf[om + ms:om + ms + scratch_size(m, n, Rf)]
     g = rf[_F_GRAVITY]
-    W, G, h, _, Rot = _statics(T, ri, g, pose, bases, with_bases, memo, ws)
-    (wrench_rows, _, _, _, row_base, base_start, base_cables, _, _, _, t_min, t_max, _, _, _, _, com) = T
+    W, G, h, r0, r1 = _statics(rf, ri, g, pose, bases, with_bases, memo, ws)
     # the required wrench as planner.statics.required_wrench.static_wrench_kernel computes it
-    r0 = Rot[0, 0] * com[0] + Rot[0, 1] * com[1] + Rot[0, 2] * com[2]
-    r1 = Rot[1, 0] * com[0] + Rot[1, 1] * com[1] + Rot[1, 2] * com[2]
     fz = -mass * g
     o = scratch_size(m, n, Rf) - n
     w = ws[o:o + n]
+    o_wr = ri[_I_OFF]
     for k in range(n):
-        row = wrench_rows[k]
+        row = ri[o_wr + k]
         if row == 0:
             w[k] = -external[0]
         elif row == 1:
@@ -654,8 +701,7 @@ def tda_single(rf, ri, pose, bases, mass, external, with_bases, out):
             w[k] = -(-r0 * fz + external[4])
         else:
             w[k] = -external[5]
-    status, degenerate, nv, nc, c0, c1 = solve_sparse(W, w, G, h, t_min, t_max, row_base, base_start, base_cables,
-                                                      out, True, ws)
+    status, degenerate, nv, nc, c0, c1 = solve_sparse(W, w, G, h, rf, ri, out, True, ws)
     o = out.shape[0] - 5
     out[o] = nv
     out[o + 1] = 1.0 if degenerate else 0.0
@@ -686,15 +732,12 @@ def tda_batch(rf, ri, poses, bases, wrenches, with_bases, nchunk, out_t, out_sta
     g = rf[_F_GRAVITY]
     nchunk = max(1, min(K, nchunk))
     for ch in prange(nchunk):
-        T = _tables(rf, ri)
-        _, _, _, _, row_base, base_start, base_cables, _, _, _, t_min, t_max, _, _, _, _, _ = T
         buf = np.empty(size)
         memo = np.zeros(msize)
         ws = np.empty(wsize)
         for k in range(ch * K // nchunk, (ch + 1) * K // nchunk):
-            W, G, h, _, _ = _statics(T, ri, g, poses[k], bases[k], with_bases, memo, ws)
-            status, _, _, _, _, _ = solve_sparse(W, wrenches[k], G, h, t_min, t_max, row_base, base_start,
-                                                 base_cables, buf, False, ws)
+            W, G, h, _, _ = _statics(rf, ri, g, poses[k], bases[k], with_bases, memo, ws)
+            status, _, _, _, _, _ = solve_sparse(W, wrenches[k], G, h, rf, ri, buf, False, ws)
             out_status[k] = status
             for i in range(m):
                 out_t[k, i] = buf[i] if status == FEASIBLE else np.nan
