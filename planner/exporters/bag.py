@@ -96,17 +96,23 @@ def _bulk_writer():
 
         def close_chunk(self):
             """As rosbags' (the message index of each channel written at once)."""
+            # the chunk record: its fields, then the messages straight from the chunk's
+            # buffer (rosbags copies them into the record first)
+            data = self.chunk.bio.getbuffer()
+            compressed = self.compressor(data) if self.compression else data
             rec = BytesIO()
             write_uint64(rec, self.chunk.message_start_time)
             write_uint64(rec, self.chunk.message_end_time)
-            write_uint64(rec, self.chunk.bio.tell())
+            write_uint64(rec, len(data))
             write_uint32(rec, 0)
-            compressed = self.compressor(self.chunk.bio.getvalue())
             write_string(rec, self.compression)
             write_uint64(rec, len(compressed))
-            rec.write(compressed)
             chunk_start = self.bio.tell()
-            write_record(self.bio, 0x06, rec)
+            self.bio.write(b"\x06" + (rec.tell() + len(compressed)).to_bytes(8, "little"))
+            self.bio.write(rec.getbuffer())
+            self.bio.write(compressed)
+            size, size_compressed = len(data), len(compressed)
+            del data, compressed
             chunk_end = self.bio.tell()
             offsets = []
             for cid, msgs in self.chunk.msgs.items():
@@ -128,8 +134,8 @@ def _bulk_writer():
                 write_uint64(rec, offset)
             write_uint64(rec, self.bio.tell() - chunk_end)
             write_string(rec, self.compression)
-            write_uint64(rec, len(compressed))
-            write_uint64(rec, self.chunk.bio.tell())
+            write_uint64(rec, size_compressed)
+            write_uint64(rec, size)
             self.chunks.append(rec)
             from collections import defaultdict
 

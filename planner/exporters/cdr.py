@@ -17,6 +17,7 @@ uint32 length counting a terminating NUL, its UTF-8 bytes and the NUL.
 from __future__ import annotations
 
 import numpy as np
+from numpy.lib.stride_tricks import as_strided
 
 HEADER = b"\x00\x01\x00\x00"
 
@@ -129,22 +130,34 @@ def joint_trajectory(joint_names, t, P, V, A, E=None, frame_id: str = "world") -
     buf = np.zeros(8 + _align(total, 8), dtype=np.uint8)
     buf[4:8] = np.frombuffer(HEADER, dtype=np.uint8)
     head.fill(buf, 8)
-    f64 = buf[8:].view("<f8")
-    u32 = buf[8:].view("<u4")
     sec, nsec = stamps(t)
+    # the points of one residue are equally spaced (every point, or every other one): write
+    # each field through a strided view
     for r in (0, 4):
         sel = np.flatnonzero(res == r)
         if not len(sel):
             continue
+        step = int(sel[1] - sel[0]) if len(sel) > 1 else 1
+        pts = slice(int(sel[0]), int(sel[-1]) + 1, step)
+        b0 = int(begin[sel[0]])
+        D = int(begin[sel[1]] - b0) if len(sel) > 1 else 0
         _, offs, counts, dur = layouts[r]
-        b = begin[sel]
+
+        n = len(sel)
         for X, off, cnt in zip(arrays, offs, counts):
-            u32[(b + cnt) // 4] = X.shape[1]
+            _strided(buf, b0 + cnt, "<u4", n, 1, D)[:, 0] = X.shape[1]
             if X.shape[1]:
-                f64[((b + off) // 8)[:, None] + np.arange(X.shape[1])[None, :]] = X[sel]
-        u32[(b + dur) // 4] = sec[sel].astype(np.int32).view(np.uint32)
-        u32[(b + dur) // 4 + 1] = nsec[sel].astype(np.uint32)
+                _strided(buf, b0 + off, "<f8", n, X.shape[1], D)[:] = X[pts]
+        _strided(buf, b0 + dur, "<i4", n, 1, D)[:, 0] = sec[pts]
+        _strided(buf, b0 + dur + 4, "<u4", n, 1, D)[:, 0] = nsec[pts]
     return buf[4:8 + total].tobytes()
+
+
+def _strided(buf, at: int, dtype: str, n: int, cols: int, step: int) -> np.ndarray:
+    """(n, cols) of ``dtype`` at body offset ``at`` (a multiple of the item size; the body
+    starts at byte 8 of ``buf``), rows ``step`` bytes apart."""
+    width = np.dtype(dtype).itemsize
+    return as_strided(buf[8:].view(dtype)[at // width:], shape=(n, cols), strides=(step, width))
 
 
 def _fixed_layout(fields) -> tuple[np.dtype, bytes]:

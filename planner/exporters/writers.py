@@ -12,90 +12,21 @@ import csv
 import io
 import json
 import math
+import re
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import orjson
 
 from planner.atomic import write_chunks_atomic
-from planner.exporters.ros import EFFORTS, joint_arrays, ros_joint_names
+from planner.exporters.ros import EFFORTS, ros_joint_names
 from planner.exporters.table import columns, extras, table, units
+from planner.exporters.text import BLOCK, CSV, YAML, ColumnFormat, Numbers, RowFormat
 from planner.formats import TRAJECTORY
 from planner.model.robot import Robot
 
 #: trajectory.json's format name and version (planner.formats.TRAJECTORY)
 FORMAT, VERSION = TRAJECTORY.name, TRAJECTORY.version
-
-
-def _num(x: float) -> str:
-    return repr(float(x)) if math.isfinite(x) else ("nan" if x != x else ("inf" if x > 0 else "-inf"))
-
-
-_NUMPY = orjson.OPT_SERIALIZE_NUMPY
-
-
-def _rows(M: np.ndarray, sep: bytes, fmt) -> list[bytes]:
-    """The rows of the float matrix M (K, n) as ``sep``-separated shortest round-trip
-    decimals (orjson's, one call for the whole matrix); rows holding NaN or infinities,
-    which JSON has no numbers for, by ``fmt`` (one value -> text)."""
-    M = np.ascontiguousarray(M, dtype=np.float64)
-    K = M.shape[0]
-    if K == 0:
-        return []
-    if M.shape[1] == 0:
-        return [b""] * K
-    body = orjson.dumps(M, option=_NUMPY)[2:-2]
-    if sep != b",":
-        body = body.replace(b",", sep)
-    rows = body.split(b"]" + sep + b"[")
-    for k in np.flatnonzero(~np.isfinite(M).all(axis=1)).tolist():
-        rows[k] = sep.join(fmt(x).encode() for x in M[k].tolist())
-    return rows
-
-
-def _ints(a) -> list[bytes]:
-    a = np.ascontiguousarray(a, dtype=np.int64)
-    return orjson.dumps(a, option=_NUMPY)[1:-1].split(b",") if len(a) else []
-
-
-#: rows formatted per orjson call (a block's text stays in the CPU's caches)
-BLOCK = 2048
-
-
-def csv_chunks(robot: Robot, samples, block: int = BLOCK):
-    """The CSV file in pieces: the header then blocks of rows (shortest round-trip
-    decimals; nan, inf and -inf as Python writes them; the segment as an integer)."""
-    cols = columns(robot)
-    tab = table(robot, samples)
-    seg = np.asarray(tab["segment"], dtype=np.int64)
-    head = io.StringIO()
-    csv.writer(head, lineterminator="\n").writerow(cols)  # quotes a name holding , " or a line break
-    yield head.getvalue().encode()
-    K = len(seg)
-    M = np.empty((K, len(cols)))
-    for k, c in enumerate(cols[:-1]):
-        M[:, k] = tab[c]
-    M[:, -1] = seg
-    for k0 in range(0, K, block):
-        B = M[k0:k0 + block]
-        if np.isfinite(B).all() and np.abs(B[:, -1]).max() < 2**52:
-            # one orjson call; the segment (the last column, integral) is written N.0, so each
-            # row's end "N.0],[" becomes "N\n"
-            body = orjson.dumps(B, option=_NUMPY)[2:-4].replace(b".0],[", b"\n")
-            yield body + b"\n"
-        else:
-            rows = _rows(B[:, :-1], b",", _num)
-            yield b"\n".join(b"%b,%b" % pair for pair in zip(rows, _ints(seg[k0:k0 + block]))) + b"\n"
-
-
-def csv_bytes(robot: Robot, samples) -> bytes:
-    """The CSV file (:func:`csv_chunks`)."""
-    return b"".join(csv_chunks(robot, samples))
-
-
-def csv_text(robot: Robot, samples) -> str:
-    """The CSV text (:func:`csv_bytes`)."""
-    return csv_bytes(robot, samples).decode()
 
 
 def _list(a) -> list:
@@ -104,24 +35,6 @@ def _list(a) -> list:
     if not np.all(np.isfinite(a)):
         out = [v if math.isfinite(v) else None for v in out]
     return out
-
-
-def json_bytes(robot: Robot, samples, metadata: dict) -> bytes:
-    """The JSON file (NaN and infinities written as null; shortest round-trip decimals)."""
-    tab = table(robot, samples)
-    f64 = lambda v: np.ascontiguousarray(v, dtype=np.float64)  # noqa: E731 (orjson: NaN -> null)
-    doc = {**TRAJECTORY.stamp(), "metadata": metadata, "columns": columns(robot),
-           "units": units(robot),
-           "data": {c: (f64(v) if c != "segment" else np.ascontiguousarray(v, dtype=np.int64)) for c, v in tab.items()}}
-    for key, group in extras(robot, samples).items():
-        if key in ("payload", "tda_feasible"):
-            doc[key] = f64(group[key]) if key == "payload" else np.asarray(group[key], dtype=bool)
-        else:
-            doc[key] = {c: f64(v) for c, v in group.items()}
-    try:
-        return orjson.dumps(doc, option=_NUMPY | orjson.OPT_NON_STR_KEYS)
-    except TypeError:  # metadata orjson cannot write (e.g. big ints): the standard library's way
-        return _json_plain(doc).encode()
 
 
 def _json_plain(doc: dict) -> str:
@@ -136,99 +49,169 @@ def _json_plain(doc: dict) -> str:
     return json.dumps(plain(doc), separators=(",", ":"), allow_nan=False)
 
 
-def json_text(robot: Robot, samples, metadata: dict) -> str:
-    """The JSON text (:func:`json_bytes`)."""
-    return json_bytes(robot, samples, metadata).decode()
-
-
-def _yaml_item(x: float) -> str:
-    return repr(x) if math.isfinite(x) else (".nan" if x != x else (".inf" if x > 0 else "-.inf"))
-
-
-def _yaml_list(row, finite: bool = False) -> str:
-    return "[" + ", ".join(map(repr, row) if finite else map(_yaml_item, row)) + "]"
-
-
 def yaml_string(text: str) -> str:
     """``text`` as a YAML double-quoted scalar (JSON's escapes are YAML's)."""
     return json.dumps(str(text))
 
 
-def ros_yaml_chunks(robot: Robot, samples, frame_id: str = "world", comment: str = "", effort: str = "none",
-                    block: int = BLOCK):
-    """``trajectory_msgs/msg/JointTrajectory`` (ROS 2 field names) as YAML, in pieces: joint
-    names of the cables (position = length [m]) and of the base x, y, yaw joints
-    (:mod:`planner.exporters.ros`); ``effort`` empty, or with ``effort="tensions"`` the cable
-    tensions [N] (0 for base joints); ``time_from_start`` as {sec, nanosec}. Names are
-    written as quoted YAML strings; numbers as shortest round-trip decimals (.nan, .inf,
-    -.inf where not finite), in flow sequences without spaces ([1.5,2.0])."""
-    from planner.exporters.cdr import stamps
-
-    s = samples
-    P, V, A, E = joint_arrays(robot, samples, effort)
+def _yaml_header(robot: Robot, frame_id: str, comment: str, with_effort: bool) -> bytes:
     note = " ".join(str(comment).split())
     lines = [f"# trajectory_msgs/msg/JointTrajectory (ROS 2 field names){(' - ' + note) if note else ''}",
              "# positions: cable lengths [m], base x, y [m], yaw [rad]; velocities and accelerations",
              "# their first and second time derivatives; effort: "
-             + ("cable tensions [N] (0 for base joints)" if E is not None else "empty (tensions: trajectory.csv/json "
+             + ("cable tensions [N] (0 for base joints)" if with_effort else "empty (tensions: trajectory.csv/json "
                 "and the bag's tensions topic)"),
              "header:", "  stamp: {sec: 0, nanosec: 0}", f"  frame_id: {yaml_string(frame_id)}",
              "joint_names: [" + ", ".join(yaml_string(n) for n in ros_joint_names(robot)) + "]", "points:"]
-    yield "\n".join(lines).encode() + b"\n"
+    return "\n".join(lines).encode() + b"\n"
+
+
+_PLACEHOLDER = re.compile(rb'"@@mcdpr-column-(\d+)@@"')
+
+
+def _texts(robot: Robot, samples, want=("csv", "json", "yaml"), metadata: dict | None = None,
+           effort: str = "none", comment: str = "", frame_id: str = "world", block: int = BLOCK) -> dict:
+    """The files ``want`` (csv, json, yaml) as lists of byte strings, from one orjson pass
+    over the export's numbers (:mod:`planner.exporters.text`)."""
+    from planner.exporters.cdr import stamps
+
+    if effort not in EFFORTS:
+        raise ValueError(f"effort must be one of {EFFORTS}, got {effort!r}")
+    s = samples
+    K = len(s.t)
+    cols = columns(robot)
+    tab = table(robot, s)
+    ex = extras(robot, s)
+    nb = Numbers(K)
+    for c in cols:
+        nb.add(f"data:{c}", tab[c], integral=c == "segment")
+    for group in ("accelerations", "wheels", "winch"):
+        for c, v in ex[group].items():
+            nb.add(f"{group}:{c}", v)
+    nb.add("payload", ex["payload"]["payload"])
     sec, ns = stamps(s.t)
-    for k0 in range(0, len(s.t), block):
-        b = slice(k0, k0 + block)
-        parts = (P[b], V[b], A[b], None if E is None else E[b], sec[b], ns[b])
-        body = _points_fast(*parts)
-        if body is None:  # not finite, or a value equal to a marker: row by row
-            rows = [_rows(X, b",", _yaml_item) for X in parts[:3]]
-            rows.append([b""] * len(parts[4]) if E is None else _rows(parts[3], b",", _yaml_item))
-            body = b"\n".join(b"- positions: [%b]\n  velocities: [%b]\n  accelerations: [%b]\n  effort: [%b]\n"
-                              b"  time_from_start: {sec: %b, nanosec: %b}" % item
-                              for item in zip(*rows, _ints(parts[4]), _ints(parts[5])))
-        yield body + b"\n"
+    nb.add("sec", sec, integral=True)
+    nb.add("nanosec", ns, integral=True)
+    nb.add("zero", np.zeros(K))
+    out: dict[str, list[bytes]] = {}
+    fmts = {}
+    if "csv" in want:
+        head = io.StringIO()
+        csv.writer(head, lineterminator="\n").writerow(cols)  # quotes a name holding , " or a line break
+        out["csv"] = [head.getvalue().encode()]
+        fmts["csv"] = RowFormat(nb, [f"data:{c}" for c in cols], [b""] + [b","] * (len(cols) - 1) + [b"\n"], CSV)
+    if "yaml" in want:
+        bases = [(b.name, k) for b in robot.bases for k in range(3)]
+        xyz, rates = ("x", "y", "yaw"), ("vx", "vy", "yaw_rate")
+        P = [f"data:cable.{c.name}.length" for c in robot.cables] + [f"data:base.{b}.{xyz[k]}" for b, k in bases]
+        V = [f"data:cable.{c.name}.speed" for c in robot.cables] + [f"data:base.{b}.{rates[k]}" for b, k in bases]
+        A = [f"accelerations:cable.{c.name}.length" for c in robot.cables] + \
+            [f"accelerations:base.{b}.{xyz[k]}" for b, k in bases]
+        keys = P + V + A
+        seps = [b"- positions: ["] + [b","] * (len(P) - 1) + [b"]\n  velocities: ["] + [b","] * (len(V) - 1) \
+            + [b"]\n  accelerations: ["] + [b","] * (len(A) - 1)
+        if effort == "tensions":
+            keys += [f"data:cable.{c.name}.tension" for c in robot.cables] + ["zero"] * (3 * robot.p)
+            seps += [b"]\n  effort: ["] + [b","] * (len(P) - 1) + [b"]\n  time_from_start: {sec: "]
+        else:
+            seps += [b"]\n  effort: []\n  time_from_start: {sec: "]
+        keys += ["sec", "nanosec"]
+        seps += [b", nanosec: ", b"}\n"]
+        out["yaml"] = [_yaml_header(robot, frame_id, comment, effort == "tensions")]
+        fmts["yaml"] = RowFormat(nb, keys, seps, YAML)
+    json_keys: list[str] = []
+    if "json" in want:
+        json_keys = [f"data:{c}" for c in cols] + [f"{g}:{c}" for g in ("accelerations", "wheels", "winch")
+                                                   for c in ex[g]] + ["payload"]
+        fmts["json"] = ColumnFormat(nb, json_keys)
+    # the compiled passes release the GIL: two threads write a block's files while this
+    # one formats the next block's numbers
+    parts: dict[str, list] = {kind: [] for kind in fmts}
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        for B, src, starts, ends in nb.blocks(block):
+            for kind, fmt in fmts.items():
+                parts[kind].append(pool.submit(fmt.text, B, src, starts, ends))
+    for kind in ("csv", "yaml"):
+        if kind in fmts:
+            out[kind] += [f.result() for f in parts[kind]]
+    if "json" in want:
+        arrays = fmts["json"].arrays([f.result() for f in parts["json"]])
+        out["json"] = _json_pieces(robot, s, metadata or {}, cols, ex, json_keys, arrays)
+    return out
+
+
+def _json_pieces(robot, s, metadata, cols, ex, keys, arrays) -> list[bytes]:
+    """trajectory.json: the document with a placeholder per column, written by orjson, the
+    columns' numbers spliced in."""
+    ph = {k: f"@@mcdpr-column-{q}@@" for q, k in enumerate(keys)}
+    doc = {**TRAJECTORY.stamp(), "metadata": metadata, "columns": cols, "units": units(robot),
+           "data": {c: ph[f"data:{c}"] for c in cols}}
+    for group in ("accelerations", "wheels", "winch"):
+        doc[group] = {c: ph[f"{group}:{c}"] for c in ex[group]}
+    doc["payload"] = ph["payload"]
+    doc["tda_feasible"] = np.asarray(ex["tda_feasible"]["tda_feasible"], dtype=bool)
+    try:
+        text = orjson.dumps(doc, option=orjson.OPT_SERIALIZE_NUMPY | orjson.OPT_NON_STR_KEYS)
+    except TypeError:  # metadata orjson cannot write (e.g. big ints): the standard library's way
+        text = None
+    parts = [] if text is None else _PLACEHOLDER.split(text)
+    if text is None or len(parts) != 2 * len(keys) + 1 or \
+            [int(x) for x in parts[1::2]] != list(range(len(keys))):  # (a placeholder in the metadata)
+        return [json_bytes_plain(robot, s, metadata)]
+    out = [parts[0]]
+    for q in range(len(keys)):
+        out += [arrays[q], parts[2 * q + 2]]
+    return out
+
+
+def json_bytes_plain(robot: Robot, samples, metadata: dict) -> bytes:
+    """trajectory.json by orjson on the whole document (or the standard library's json
+    for metadata orjson cannot write): the reference of the spliced one."""
+    tab = table(robot, samples)
+    f64 = lambda v: np.ascontiguousarray(v, dtype=np.float64)  # noqa: E731 (orjson: NaN -> null)
+    doc = {**TRAJECTORY.stamp(), "metadata": metadata, "columns": columns(robot),
+           "units": units(robot),
+           "data": {c: (f64(v) if c != "segment" else np.ascontiguousarray(v, dtype=np.int64)) for c, v in tab.items()}}
+    for key, group in extras(robot, samples).items():
+        if key in ("payload", "tda_feasible"):
+            doc[key] = f64(group[key]) if key == "payload" else np.asarray(group[key], dtype=bool)
+        else:
+            doc[key] = {c: f64(v) for c, v in group.items()}
+    try:
+        return orjson.dumps(doc, option=orjson.OPT_SERIALIZE_NUMPY | orjson.OPT_NON_STR_KEYS)
+    except TypeError:
+        return _json_plain(doc).encode()
+
+
+def csv_bytes(robot: Robot, samples) -> bytes:
+    """The CSV file: header then one row per sample (shortest round-trip decimals; nan,
+    inf and -inf as Python writes them; the segment as an integer)."""
+    return b"".join(_texts(robot, samples, ("csv",))["csv"])
+
+
+def csv_text(robot: Robot, samples) -> str:
+    """The CSV text (:func:`csv_bytes`)."""
+    return csv_bytes(robot, samples).decode()
+
+
+def json_bytes(robot: Robot, samples, metadata: dict) -> bytes:
+    """The JSON file (NaN and infinities written as null; shortest round-trip decimals)."""
+    return b"".join(_texts(robot, samples, ("json",), metadata)["json"])
+
+
+def json_text(robot: Robot, samples, metadata: dict) -> str:
+    """The JSON text (:func:`json_bytes`)."""
+    return json_bytes(robot, samples, metadata).decode()
 
 
 def ros_yaml_bytes(robot: Robot, samples, frame_id: str = "world", comment: str = "", effort: str = "none") -> bytes:
-    """The JointTrajectory YAML (:func:`ros_yaml_chunks`)."""
-    return b"".join(ros_yaml_chunks(robot, samples, frame_id, comment, effort))
-
-
-#: marker values between a point's fields in :func:`_points_fast` (never a joint value: checked)
-_MARKS = (-7.25e-301, -7.5e-301, -7.75e-301, -8.25e-301, -8.5e-301)
-
-
-def _points_fast(P, V, A, E, sec, ns) -> bytes | None:
-    """The ``points`` items of the JointTrajectory YAML in one orjson call: a row per point
-    [positions, m1, velocities, m2, accelerations, m3, effort, m4, sec, m5, nanosec] with
-    marker columns whose text is then replaced by the field names; None when a value is
-    not finite or equals a marker (the caller writes row by row)."""
-    K = len(sec)
-    parts = [P, V, A] + ([] if E is None else [E])
-    if not all(np.isfinite(X).all() for X in parts) or np.abs(sec).max() >= 2**52:
-        return None
-    marks = [float(v) for v in _MARKS]
-    if any(np.isin(X, marks).any() for X in parts):
-        return None
-    cols = [P, np.full((K, 1), marks[0]), V, np.full((K, 1), marks[1]), A, np.full((K, 1), marks[2])]
-    if E is not None:
-        cols.append(E)
-    cols += [np.full((K, 1), marks[3]), sec[:, None].astype(np.float64), np.full((K, 1), marks[4]),
-             ns[:, None].astype(np.float64)]
-    Z = np.hstack(cols)
-    tok = [orjson.dumps(v) for v in marks]
-    body = orjson.dumps(Z, option=_NUMPY)[2:-2]
-    body = body.replace(b"," + tok[0] + b",", b"]\n  velocities: [")
-    body = body.replace(b"," + tok[1] + b",", b"]\n  accelerations: [")
-    if E is None:
-        body = body.replace(b"," + tok[2] + b"," + tok[3] + b",", b"]\n  effort: []\n  time_from_start: {sec: ")
-    else:
-        body = body.replace(b"," + tok[2] + b",", b"]\n  effort: [")
-        body = body.replace(b"," + tok[3] + b",", b"]\n  time_from_start: {sec: ")
-    # sec and nanosec are integral: written N.0
-    body = body.replace(b".0," + tok[4] + b",", b", nanosec: ")
-    body = body.replace(b".0],[", b"}\n- positions: [")
-    return b"- positions: [" + body[:-2] + b"}"  # (the last row's ".0")
+    """``trajectory_msgs/msg/JointTrajectory`` (ROS 2 field names) as YAML: joint names of
+    the cables (position = length [m]) and of the base x, y, yaw joints
+    (:mod:`planner.exporters.ros`); ``effort`` empty, or with ``effort="tensions"`` the cable
+    tensions [N] (0 for base joints); ``time_from_start`` as {sec, nanosec}. Names are
+    written as quoted YAML strings; numbers as shortest round-trip decimals (.nan, .inf,
+    -.inf where not finite), in flow sequences without spaces ([1.5,2.0])."""
+    return b"".join(_texts(robot, samples, ("yaml",), effort=effort, comment=comment, frame_id=frame_id)["yaml"])
 
 
 def ros_yaml_text(robot: Robot, samples, frame_id: str = "world", comment: str = "", effort: str = "none") -> str:
@@ -247,13 +230,11 @@ def write_all(robot: Robot, samples, metadata: dict, out_dir, stem: str = "traje
         raise ValueError(f"effort must be one of {EFFORTS}, got {effort!r}")
     out = Path(out_dir)
     paths = {"csv": out / f"{stem}.csv", "json": out / f"{stem}.json", "yaml": out / f"{stem}.yaml"}
-    # each file is written (and flushed to disk) by a second thread while this one formats
-    # the next piece: writing releases the GIL, and a 1 kHz export is hundreds of megabytes
+    texts = _texts(robot, samples, ("csv", "json", "yaml"), metadata, effort, comment=f"robot {robot.name}")
+    # the files are written (and flushed to disk) by a second thread while this one writes
+    # the bag: writing releases the GIL, and a 1 kHz export is hundreds of megabytes
     with ThreadPoolExecutor(max_workers=1) as pool:
-        done = [write_chunks_atomic(paths["csv"], csv_chunks(robot, samples), pool),
-                write_chunks_atomic(paths["json"], [json_bytes(robot, samples, metadata)], pool),
-                write_chunks_atomic(paths["yaml"], ros_yaml_chunks(robot, samples, comment=f"robot {robot.name}",
-                                                                   effort=effort), pool)]
+        done = [write_chunks_atomic(paths[kind], texts[kind], pool) for kind in ("csv", "json", "yaml")]
         if bag:
             from planner.exporters.bag import write_bag
 

@@ -127,12 +127,28 @@ def test_one_call_paths_equal_the_row_by_row_ones(effort):
 
 
 def test_blocks_do_not_change_the_text():
-    from planner.exporters.writers import csv_chunks, ros_yaml_chunks
+    from planner.exporters.writers import _texts
 
     robot = load_robot("mopick")
     rng = np.random.default_rng(2)
     s = _samples(robot, 500, rng)
     s.tension[:250], s.margin[:250], s.cable_speed[:250] = 1.0, 2.0, 0.25  # finite blocks and mixed ones
-    for chunks in (csv_chunks, ros_yaml_chunks):
-        whole = b"".join(chunks(robot, s))
-        assert b"".join(chunks(robot, s, block=64)) == whole == b"".join(chunks(robot, s, block=1))
+    whole = {k: b"".join(v) for k, v in _texts(robot, s, metadata={"a": 1}, effort="tensions").items()}
+    for block in (1, 64):
+        again = _texts(robot, s, metadata={"a": 1}, effort="tensions", block=block)
+        assert {k: b"".join(v) for k, v in again.items()} == whole
+
+
+@pytest.mark.parametrize("robot_name", ["mopick", "fastkit"])
+def test_spliced_json_is_orjsons_whole_document(robot_name):
+    """trajectory.json is spliced from the numbers formatted once; byte for byte what
+    orjson writes for the whole document (and a metadata string that looks like a
+    placeholder does not confuse it)."""
+    from planner.exporters.writers import json_bytes, json_bytes_plain
+
+    robot = load_robot(robot_name)
+    s = _samples(robot, 700, np.random.default_rng(4))
+    meta = {"note": "ü", "n": 1, "x": [1.5, 2e-7]}
+    assert json_bytes(robot, s, meta) == json_bytes_plain(robot, s, meta)
+    odd = {"a": "@@mcdpr-column-0@@"}
+    assert json_bytes(robot, s, odd) == json_bytes_plain(robot, s, odd)
