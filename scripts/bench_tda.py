@@ -6,6 +6,11 @@ configurations are the samples of its test trajectory. Timed, in the same run:
 * ``tda``: the full call ``tension_distribution(robot, config)`` (Python in, Python out):
   for r <= 2 one compiled call (:mod:`planner.tensions.evaluator`: cable geometry, wrench
   matrix, tipping/sliding rows, QR reduction, exact interval or polygon, centroid);
+  ``tda + tensions``: the same call and reading ``.tensions`` of its result (the result's
+  arrays are views of the kernel's buffer made on first access); ``tda, bases moving``:
+  the call on configurations whose bases differ from the previous call's (the evaluator
+  keeps the statics' base-layout part of the last call; the thesis trajectories keep their
+  bases still, this shows the call without that);
 * ``general``: the same answer step by step, ``general_tension_distribution`` (the path
   every call took before the compiled one: statics, SVD reduction, the same interval and
   polygon functions), the baseline;
@@ -14,7 +19,9 @@ configurations are the samples of its test trajectory. Timed, in the same run:
   ``W t = w, G t <= h`` on the same prebuilt matrices (so the LP is not charged for building
   them);
 * ``batch``: ``TdaEvaluator.batch`` on the configurations repeated to ``--batch`` (arrays in
-  and out, all numba threads), configurations per second (median of the repeats).
+  and out, all numba threads), configurations per second (median of the repeats); ``batch,
+  bases moving``: the same with every configuration's bases moved (as in an export of a
+  trajectory that drives the bases).
 
 Agreement: the compiled call against the general path on every configuration (same
 feasibility and conflicts, largest tension difference) and feasibility against HiGHS.
@@ -29,6 +36,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import time
 from pathlib import Path
@@ -72,6 +80,15 @@ def bench_case(case, samples: int, repeat: int, batch: int) -> dict:
     def full(it):
         return tension_distribution(robot, it[0], it[1])
 
+    def full_read(it):
+        return tension_distribution(robot, it[0], it[1]).tensions
+
+    # the same configurations with bases that move from one call to the next
+    moving = [(Configuration(it[0].platform, it[0].bases + 1e-9 * (k % 2)), it[1]) for k, it in enumerate(items)]
+
+    def full_moving(it):
+        return tension_distribution(robot, it[0], it[1])
+
     def general(it):
         return general_tension_distribution(robot, it[0], it[1])
 
@@ -85,6 +102,8 @@ def bench_case(case, samples: int, repeat: int, batch: int) -> dict:
                        bounds=[(None, None)] * robot.m, method="highs")
 
     t_full = _time_each(full, items, repeat)
+    t_read = _time_each(full_read, items, repeat)
+    t_moving = _time_each(full_moving, moving, repeat)
     t_general = _time_each(general, items, repeat)
     t_kernel = _time_each(kernel, items, repeat)
     t_lp = _time_each(lp, items, repeat)
@@ -110,18 +129,28 @@ def bench_case(case, samples: int, repeat: int, batch: int) -> dict:
         rates.append(batch / (time.perf_counter() - t0))
     single_T = np.array([full(it).tensions if full(it).feasible else np.full(robot.m, np.nan) for it in items])
     batch_same = bool(np.allclose(np.repeat(single_T, reps, axis=0)[:batch], T, equal_nan=True, rtol=0, atol=1e-9))
+    Bm = B + 1e-9 * (np.arange(batch) % 2)[:, None, None]  # every configuration's bases moved
+    rates_moving = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        ev.batch(P, Bm, w)
+        rates_moving.append(batch / (time.perf_counter() - t0))
     med = lambda a: float(np.median(a) * 1e6)
     return {
         "robot": robot.name, "r": robot.r, "configurations": samples,
-        "median_us": {"tda": med(t_full), "general": med(t_general), "kernel": med(t_kernel), "lp_highs": med(t_lp)},
+        "median_us": {"tda": med(t_full), "tda_and_tensions": med(t_read), "tda_bases_moving": med(t_moving),
+                      "general": med(t_general), "kernel": med(t_kernel), "lp_highs": med(t_lp)},
         "p90_us": {"tda": float(np.percentile(t_full, 90) * 1e6), "lp_highs": float(np.percentile(t_lp, 90) * 1e6)},
         "speedup_vs_lp": {"tda": float(np.median(t_lp) / np.median(t_full)),
+                          "tda_and_tensions": float(np.median(t_lp) / np.median(t_read)),
+                          "tda_bases_moving": float(np.median(t_lp) / np.median(t_moving)),
                           "general": float(np.median(t_lp) / np.median(t_general)),
                           "kernel": float(np.median(t_lp) / np.median(t_kernel))},
         "speedup_vs_general": float(np.median(t_general) / np.median(t_full)),
         "feasibility_agrees_with_lp": f"{agree}/{samples}",
         "same_as_general": f"{same}/{samples}", "max_tension_difference_N": dt,
-        "batch": {"configurations": batch, "per_second": float(np.median(rates)), "same_as_single": batch_same},
+        "batch": {"configurations": batch, "per_second": float(np.median(rates)), "same_as_single": batch_same,
+                  "per_second_bases_moving": float(np.median(rates_moving))},
     }
 
 
@@ -132,11 +161,13 @@ def main() -> None:
     ap.add_argument("--batch", type=int, default=200_000, help="configurations per batch timing")
     ap.add_argument("--out", default="results/bench_tda")
     args = ap.parse_args()
+    load = list(os.getloadavg())
     rows = []
     for case in thesis_cases():
         print(f"[bench_tda] {case.robot.name}: {args.samples} configurations x {args.repeat} repeats", flush=True)
         rows.append(bench_case(case, args.samples, args.repeat, args.batch))
-    env = {"python": platform.python_version(), "machine": platform.machine(),
+    env = {"load_average_start": load, "load_average_end": list(os.getloadavg()),
+           "python": platform.python_version(), "machine": platform.machine(),
            "processor": platform.processor() or platform.machine(), "numpy": np.__version__,
            "scipy": __import__("scipy").__version__, "numba": __import__("numba").__version__}
     out = Path(args.out)
@@ -145,21 +176,29 @@ def main() -> None:
     tmp.write_text(json.dumps({"environment": env, "results": rows}, indent=2))
     tmp.replace(out / "bench_tda.json")
     lines = ["# TDA speed against scipy HiGHS LP (same problem, same run)", "",
-             f"`python scripts/bench_tda.py --samples {args.samples} --repeat {args.repeat} --batch {args.batch}`", "",
+             f"`python scripts/bench_tda.py --samples {args.samples} --repeat {args.repeat} --batch {args.batch}` "
+             f"(load average {load[0]:.1f} at the start, {os.getloadavg()[0]:.1f} at the end, 2 cores)", "",
+             "Targets (issue 18): a call at most 5 us median for r <= 2 and at least 200x HiGHS; the batch at least "
+             "500,000 MoPICK configurations per second.", "",
              "Single calls (Python in, Python out), medians over the configurations:", "",
-             "| robot | r | TDA call [us] | general path [us] | general / TDA | distribute_tensions on matrices [us] "
-             "| HiGHS LP [us] | LP / TDA | same as general | largest tension difference [N] | feasibility agrees with LP |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| robot | r | TDA call [us] | call + .tensions [us] | call, bases moving [us] | general path [us] "
+             "| general / TDA | distribute_tensions on matrices [us] | HiGHS LP [us] | LP / TDA | LP / (call + .tensions) "
+             "| same as general | largest tension difference [N] | feasibility agrees with LP |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         m = r["median_us"]
-        lines.append(f"| {r['robot']} | {r['r']} | {m['tda']:.2f} | {m['general']:.1f} | {r['speedup_vs_general']:.1f}x | "
-                     f"{m['kernel']:.1f} | {m['lp_highs']:.1f} | {r['speedup_vs_lp']['tda']:.0f}x | {r['same_as_general']} | "
+        lines.append(f"| {r['robot']} | {r['r']} | {m['tda']:.2f} | {m['tda_and_tensions']:.2f} | "
+                     f"{m['tda_bases_moving']:.2f} | {m['general']:.1f} | {r['speedup_vs_general']:.1f}x | "
+                     f"{m['kernel']:.1f} | {m['lp_highs']:.1f} | {r['speedup_vs_lp']['tda']:.0f}x | "
+                     f"{r['speedup_vs_lp']['tda_and_tensions']:.0f}x | {r['same_as_general']} | "
                      f"{r['max_tension_difference_N']:.1e} | {r['feasibility_agrees_with_lp']} |")
     lines += ["", "Batched (arrays in and out, all numba threads):", "",
-              "| robot | configurations | per second | same as the single calls |", "|---|---|---|---|"]
+              "| robot | configurations | per second | per second, bases moving | same as the single calls |",
+              "|---|---|---|---|---|"]
     for r in rows:
         b = r["batch"]
-        lines.append(f"| {r['robot']} | {b['configurations']:,} | {b['per_second']:,.0f} | {b['same_as_single']} |")
+        lines.append(f"| {r['robot']} | {b['configurations']:,} | {b['per_second']:,.0f} | "
+                     f"{b['per_second_bases_moving']:,.0f} | {b['same_as_single']} |")
     lines += ["", f"Environment: {json.dumps(env)}", ""]
     tmp = out / "bench_tda.md.tmp"
     tmp.write_text("\n".join(lines))

@@ -15,11 +15,21 @@ Measures (medians over --repeat runs, this machine):
    by ``Ruckig.calculate``; one online ``Ruckig.update``.
 3. export of a 60 s trajectory at 100 Hz (the RRTConnect path of mopick_test, toppra,
    slowed down to 60 s): sampling with the TDA tensions and margins at every sample, then
-   the CSV, JSON and ROS YAML writers.
+   the CSV, JSON and ROS YAML writers and the rosbag2 bag (``write_all``, the default export).
+4. the same export at 100 Hz and at 1 kHz (60,001 samples; issue 18: at most 1 s) for this
+   checkout and for a baseline revision (``--baseline REF``, default 849b4f2, the export
+   before issue 18; ``none`` to skip), each in its own process running the same code
+   (:data:`EXPORT_RUN`: warm-up, then ``--export-repeat`` timed runs), alternating between
+   the two so that both see the same machine load. The baseline runs from ``git archive REF``
+   extracted into a temporary directory, with its own numba cache.
 
 It also times, verifies and exports the mopick_test paths (RRTConnect seed 1 and the
 transcription path) with the three methods and writes their figures and a summary.
 Outputs (atomic): OUT/bench.json, OUT/bench.md, OUT/summary.json, OUT/<path>_<method>.png.
+
+    python scripts/bench_timing.py --only-export [--baseline REF] [--export-repeat N]
+
+runs item 4 alone and writes OUT/export.json and OUT/export.md.
 """
 
 from __future__ import annotations
@@ -29,6 +39,7 @@ import json
 import os
 import platform
 import shutil
+import subprocess
 import sys
 import tempfile
 import time
@@ -162,6 +173,108 @@ def bench_export(sc, repeat: int) -> dict:
             "yaml_s": t_yaml, "bytes": sizes}
 
 
+#: the export measurement, run in a fresh process by :func:`export_in_process` (the same
+#: text for this checkout and the baseline): argv rate, repeats, output JSON path
+EXPORT_RUN = r"""
+import json, os, shutil, sys, tempfile, time
+from pathlib import Path
+from planner.scenario import load_scenario
+from planner.planning.multi_segment import plan_scenario
+from planner.timing import time_path
+from planner.timing.samples import sample_trajectory
+from planner.exporters.writers import write_all
+rate, repeat, out = float(sys.argv[1]), int(sys.argv[2]), sys.argv[3]
+sc = load_scenario("mopick_test")
+path = plan_scenario(sc, "RRTConnect", 10, seed=1)
+traj, rep, _ = time_path(sc, path, "toppra", duration=60.0)
+tmp = Path(tempfile.mkdtemp())
+s = sample_trajectory(sc, traj, rate)  # warm-up: compiles or loads the kernels
+write_all(sc.robot, s, {"bench": True}, tmp)
+rows = []
+for _ in range(repeat):
+    t0 = time.perf_counter()
+    s = sample_trajectory(sc, traj, rate)
+    t1 = time.perf_counter()
+    files = write_all(sc.robot, s, {"bench": True}, tmp)
+    t2 = time.perf_counter()
+    rows.append({"sampling_s": t1 - t0, "writing_s": t2 - t1, "total_s": t2 - t0})
+size = sum(f.stat().st_size for f in tmp.rglob("*") if f.is_file())
+shutil.rmtree(tmp, ignore_errors=True)
+json.dump({"samples": len(s.t), "duration_s": float(traj.duration), "files": sorted(files), "bytes": size,
+           "tda_feasible": bool(s.tda_feasible.all()), "runs": rows, "load_average": list(os.getloadavg())},
+          open(out, "w"))
+"""
+
+
+def baseline_tree(ref: str, tmp: Path) -> Path:
+    """The files of revision ``ref`` (``git archive``) in a directory under ``tmp``."""
+    dest = tmp / f"baseline-{ref}"
+    dest.mkdir(parents=True)
+    archive = subprocess.run(["git", "-C", str(ROOT), "archive", ref], check=True, capture_output=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(dest)], input=archive, check=True)
+    return dest
+
+
+def export_in_process(tree: Path, rate: float, repeat: int, tmp: Path, label: str) -> dict:
+    """:data:`EXPORT_RUN` of the package in ``tree`` in a new process (a baseline with its
+    own numba cache under ``tmp``)."""
+    out = tmp / f"export-{label}-{rate:g}.json"
+    env = {**os.environ, "PYTHONPATH": str(tree), "MCDPR_COMPILE_NOTICE": "0"}
+    if tree != ROOT:  # the baseline's kernels in a cache of their own
+        env["NUMBA_CACHE_DIR"] = str(tmp / f"numba-{label}")
+    subprocess.run([sys.executable, "-c", EXPORT_RUN, str(rate), str(repeat), str(out)], cwd=tree, env=env,
+                   check=True)
+    res = json.loads(out.read_text())
+    for key in ("sampling_s", "writing_s", "total_s"):
+        res[f"median_{key}"] = float(np.median([r[key] for r in res["runs"]]))
+    return res
+
+
+def bench_export_rates(baseline: str, repeat: int, rates=(100.0, 1000.0), baseline_repeat: int | None = None) -> dict:
+    """Item 4: the export at each rate for this checkout and ``baseline``, alternating."""
+    tmp = Path(tempfile.mkdtemp())
+    try:
+        trees = {"this": ROOT}
+        if baseline != "none":
+            trees[baseline] = baseline_tree(baseline, tmp)
+        out = {"baseline": baseline, "rates": {}}
+        for rate in rates:
+            row = {}
+            for label, tree in trees.items():
+                n = repeat if label == "this" or baseline_repeat is None else baseline_repeat
+                print(f"  export at {rate:g} Hz, {label} ({n} runs) ...", flush=True)
+                row[label] = export_in_process(tree, rate, n, tmp, label.replace("/", "_"))
+            if baseline != "none":
+                row["ratio_total"] = row["this"]["median_total_s"] / row[baseline]["median_total_s"]
+            out["rates"][f"{rate:g}"] = row
+        return out
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def export_rate_lines(res: dict, command: str) -> list[str]:
+    base = res["baseline"]
+    lines = ["# Export at controller rate (issue 18)", "",
+             f"`{command}`", "",
+             "60 s toppra trajectory of the mopick_test RRTConnect path (seed 1); sampling with the TDA tensions "
+             "and capacity margins at every sample, then `write_all`: CSV, JSON, ROS YAML and the rosbag2 bag "
+             "(the default export). Medians of the timed runs of one process each (after a warm-up run), this "
+             "checkout and the baseline alternating.", "",
+             "| rate | samples | files [MB] | this: sampling / writing / total [s] | "
+             + (f"{base}: total [s] | this / {base} |" if base != "none" else "") + " load (1 min) |",
+             "|---|---|---|---|" + ("---|---|" if base != "none" else "") + "---|"]
+    for rate, row in res["rates"].items():
+        t = row["this"]
+        cells = [f"{rate} Hz", f"{t['samples']:,}", f"{t['bytes'] / 1e6:.0f}",
+                 f"{t['median_sampling_s']:.3f} / {t['median_writing_s']:.3f} / **{t['median_total_s']:.3f}**"]
+        if base != "none":
+            b = row[base]
+            cells += [f"{b['median_total_s']:.2f} ({len(b['runs'])} runs)", f"{row['ratio_total']:.3f}"]
+        cells.append(f"{t['load_average'][0]:.1f}")
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines + [""]
+
+
 def examples(out: Path) -> dict:
     from planner.viz.trajectory import plot_trajectory
     from planner.planning.multi_segment import plan_scenario
@@ -196,9 +309,25 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=10)
     ap.add_argument("--out", default=str(ROOT / "results" / "timing"))
     ap.add_argument("--no-examples", action="store_true", help="skip the example exports and figures")
+    ap.add_argument("--baseline", default="849b4f2", help="revision the export is compared with (item 4), or 'none'")
+    ap.add_argument("--export-repeat", type=int, default=3, help="timed runs per process in item 4")
+    ap.add_argument("--baseline-repeat", type=int, default=None,
+                    help="timed runs of the baseline in item 4 (default: --export-repeat)")
+    ap.add_argument("--only-export", action="store_true", help="item 4 only: OUT/export.json and OUT/export.md")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    command = "python scripts/bench_timing.py " + " ".join(argv if argv is not None else sys.argv[1:])
+    if args.only_export:
+        rates = bench_export_rates(args.baseline, args.export_repeat, baseline_repeat=args.baseline_repeat)
+        rates["command"] = command
+        rates["environment"] = {"python": platform.python_version(), "machine": platform.machine(),
+                                "cpus": os.cpu_count(), "load_average": list(os.getloadavg())}
+        write_text_atomic(out / "export.json", json.dumps(rates, indent=1))
+        md = export_rate_lines(rates, command)
+        write_text_atomic(out / "export.md", "\n".join(md))
+        print("\n".join(md))
+        return 0
     sc = load_scenario("mopick_test")
     res = {"command": "python scripts/bench_timing.py " + " ".join(argv if argv is not None else sys.argv[1:]),
            "environment": {"python": platform.python_version(), "machine": platform.machine(),
@@ -209,6 +338,8 @@ def main(argv=None) -> int:
     res["ruckig"] = bench_ruckig(sc, args.repeat)
     print("export ...", flush=True)
     res["export"] = bench_export(sc, max(3, args.repeat // 3))
+    print("export at 100 Hz and 1 kHz against the baseline ...", flush=True)
+    res["export_rates"] = bench_export_rates(args.baseline, args.export_repeat, baseline_repeat=args.baseline_repeat)
     write_text_atomic(out / "bench.json", json.dumps(res, indent=1))
     t, r, e = res["toppra"], res["ruckig"], res["export"]
     md = [
@@ -225,11 +356,12 @@ def main(argv=None) -> int:
         f"(p99 {r['calculate_p99_us']:.1f} us) |",
         f"| ruckig online update | - | {r['update_median_us']:.2f} us |",
         f"| export of a {e['duration_s']:.0f} s trajectory at {e['rate_hz']:.0f} Hz ({e['samples']} samples), TDA "
-        f"included, CSV + JSON + YAML | < 1 s | {e['total_median_s']:.3f} s |",
+        f"included, CSV + JSON + YAML + bag | - | {e['total_median_s']:.3f} s |",
         f"| of which sampling with TDA and margins / CSV / JSON / YAML | - | {e['sampling_with_tda_s']:.3f} / "
         f"{e['csv_s']:.3f} / {e['json_s']:.3f} / {e['yaml_s']:.3f} s |", "",
         f"toppra trajectory durations: one smooth piece {t['solve_duration_s']:.2f} s; with diff-drive headings "
         f"{t['diff_drive_duration_s']:.2f} s.", ""]
+    md += ["#" + line if line.startswith("# ") else line for line in export_rate_lines(res["export_rates"], command)]
     if not args.no_examples:
         print("examples ...", flush=True)
         summary = examples(out)
