@@ -113,8 +113,7 @@ class TdaEvaluator:
         call = self._call
         if call is None:
             call = self._call = _entry_point()
-        args = (self._rf, self._ri, pose, bases, self._mass + payload, ext, bc, out)
-        status = call(*args)
+        status = call(self._rf, self._ri, pose, bases, self._mass + payload, ext, bc, out)
         if status == FEASIBLE:
             td = _new(BufferedDistribution)
             d = td.__dict__
