@@ -79,7 +79,7 @@ class _StderrHandler(logging.StreamHandler):
 
 def build_parser() -> argparse.ArgumentParser:
     from planner.cli import (bench_cmd, margin_cmd, plan_cmd, redundancy_cmd, run_cmd, scenario_cmd, study_cmd, tda_cmd,
-                             time_cmd, verify_cmd)
+                             time_cmd, verify_cmd, view_cmd)
 
     from planner import __version__
 
@@ -91,7 +91,7 @@ def build_parser() -> argparse.ArgumentParser:
     noise.add_argument("--verbose", dest="log_verbose", action="store_true",
                        help="also print the library's debug messages on stderr")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
-    for mod in (tda_cmd, margin_cmd, study_cmd, plan_cmd, time_cmd, verify_cmd, run_cmd, bench_cmd, redundancy_cmd, scenario_cmd):
+    for mod in (tda_cmd, margin_cmd, study_cmd, plan_cmd, time_cmd, verify_cmd, run_cmd, bench_cmd, redundancy_cmd, scenario_cmd, view_cmd):
         mod.register(sub)
     return parser
 

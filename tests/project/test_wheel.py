@@ -60,3 +60,10 @@ def test_wheel_installs_and_runs_outside_the_checkout(tmp_path):
     path = json.loads((out / "path.json").read_text())
     assert path["status"] == "exact", path.get("reason")
     assert path["extra"]["scenario_file"] == "environments/scenarios/mopick_experiment.toml"
+
+    # the viewer's assets (vendored three.js, page template, script, style) are package data
+    page = out / "path.html"
+    view = run([mcdpr, "view", out / "path.json", "--out", page], cwd=elsewhere, env=env)
+    assert "display frames" in view.stdout, view.stdout
+    html = page.read_text()
+    assert "var THREE=" in html and "mcdprViewer" in html and "{{" not in html
