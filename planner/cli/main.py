@@ -78,7 +78,7 @@ class _StderrHandler(logging.StreamHandler):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from planner.cli import (bench_cmd, margin_cmd, plan_cmd, redundancy_cmd, run_cmd, scenario_cmd, study_cmd, tda_cmd,
+    from planner.cli import (animate_cmd, bench_cmd, margin_cmd, plan_cmd, redundancy_cmd, run_cmd, scenario_cmd, study_cmd, tda_cmd,
                              time_cmd, verify_cmd, view_cmd)
 
     from planner import __version__
@@ -91,13 +91,14 @@ def build_parser() -> argparse.ArgumentParser:
     noise.add_argument("--verbose", dest="log_verbose", action="store_true",
                        help="also print the library's debug messages on stderr")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
-    for mod in (tda_cmd, margin_cmd, study_cmd, plan_cmd, time_cmd, verify_cmd, run_cmd, bench_cmd, redundancy_cmd, scenario_cmd, view_cmd):
+    for mod in (tda_cmd, margin_cmd, study_cmd, plan_cmd, time_cmd, verify_cmd, run_cmd, bench_cmd, redundancy_cmd, scenario_cmd, view_cmd, animate_cmd):
         mod.register(sub)
     return parser
 
 
 VALUE_OPTIONS = {"--platform", "--bases", "--wrench", "--payload", "--config", "--out", "--rws-box", "--grid", "--twist",
-                 "--twist-box", "--duration", "--rate", "--time", "--seed", "--margin-min", "--rho-range", "--masses"}
+                 "--twist-box", "--duration", "--rate", "--time", "--seed", "--margin-min", "--rho-range", "--masses",
+                 "--fps", "--speed", "--size"}
 
 
 #: commands that plan with the OMPL planners, whose first run on a machine compiles kernels
