@@ -141,6 +141,13 @@ def run(args) -> int:
         rep = time_and_export(sc, path, args.timing, FsPath(args.export or args.out), rate=rate,
                               duration=args.duration, dynamic=args.dynamic, effort=args.effort)
         print(rep.message)
+        if rep.ok and not getattr(args, "no_figures", False) and path.states:
+            from planner.exporters.reader import load_trajectory
+            from planner.viz.plan import plot_margin
+
+            files = rep.files if isinstance(rep.files, dict) else {}
+            if files.get("json"):  # the margin over time now that the path has one
+                plot_margin(sc, path, out / "margin.png", load_trajectory(files["json"], sc.robot))
         if not rep.ok:
             for line in rep.verification.lines()[:20]:
                 print(f"  {line}")

@@ -19,6 +19,8 @@ def register(sub) -> None:
     from planner.cli.plan_cmd import add_effort_option
 
     add_effort_option(p)  # the one definition, shared with plan and time
+    p.add_argument("--no-figures", action="store_true",
+                   help="write no pictures (per task plan.png, margin.png, viewer.html; the job's report.html)")
     p.set_defaults(func=run)
 
 
@@ -50,9 +52,10 @@ def run(args) -> int:
         check_output_dir(job, out)  # a report.json there that is not a job's is not replaced
     all_ok = True
     for job, out in zip(jobs, outs):
-        rep = run_job(job, out, effort=args.effort)
+        rep = run_job(job, out, effort=args.effort, figures=not args.no_figures)
         done = sum(t.status == "done" for t in rep.tasks)
-        print(f"{job.name}: {done}/{len(rep.tasks)} tasks done in {rep.wall_time:.1f} s; report {rep.out}/report.md")
+        print(f"{job.name}: {done}/{len(rep.tasks)} tasks done in {rep.wall_time:.1f} s; report {rep.out}/report.md"
+              f"{'' if args.no_figures else ' and report.html'}")
         for t in rep.tasks:
             if t.status == "done":
                 dur = "-" if t.duration is None else f"{t.duration:.2f} s"

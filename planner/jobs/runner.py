@@ -7,8 +7,9 @@ where the robot stands and ``initial_payload`` the load it carries) by
 :func:`planner.planning.multi_segment.plan_scenario`, seeded with ``seed + k``. A task that
 cannot be planned is reported with the planner's reason and skipped: the robot stays where
 it was with the load it had, and the next task starts from there. Outputs, per task, in
-``OUT/task_<k>/``: ``path.json`` and the timing stage's files; ``OUT/report.json`` and
-``OUT/report.md`` at the end (all written atomically; report.json is format
+``OUT/task_<k>/``: ``path.json``, the timing stage's files and the task's pictures
+(``plan.png``, ``margin.png``, ``viewer.html``); ``OUT/report.json``, ``OUT/report.md`` and
+``OUT/report.html`` at the end (all written atomically; report.json is format
 ``mcdpr-job-report``, fields in docs/formats.md, "Job reports").
 """
 
@@ -148,12 +149,13 @@ def check_output_dir(job: Job, out: str | os.PathLike | None = None) -> None:
 
 
 def run_job(job: Job, out: str | os.PathLike | None = None, progress: Callable[[str], None] | None = None,
-            effort: str = "none") -> JobReport:
+            effort: str = "none", figures: bool = True) -> JobReport:
     """Run ``job`` (see the module docstring); ``out`` overrides the job's export directory;
     ``progress(line)`` receives one line per task started and finished (default: the
     ``planner.jobs`` logger at INFO, which ``mcdpr`` prints on stderr);
     ``effort`` ("none" or "tensions", as ``mcdpr plan --effort``) is what the exported
-    JointTrajectory's effort holds."""
+    JointTrajectory's effort holds; ``figures`` writes each planned task's plan.png,
+    margin.png and viewer.html and the job's report.html (:mod:`planner.jobs.pictures`)."""
     from planner.exporters.ros import EFFORTS
     from planner.planning.multi_segment import plan_scenario
 
@@ -199,6 +201,14 @@ def run_job(job: Job, out: str | os.PathLike | None = None, progress: Callable[[
         else:
             res.status = "timing_failed"
             res.reason = str(timing.get("reason", ""))
+        if figures:
+            from planner.jobs.pictures import task_pictures
+
+            traj = next((str(f) for f in timing.get("files", []) if str(f).endswith(".json")), None)
+            try:
+                res.files += task_pictures(sub, path, tdir, traj if res.status == "done" else None)
+            except Exception as exc:  # noqa: BLE001 - a figure that fails must not lose the job's results
+                LOG.warning("%s: %s: pictures not written: %s: %s", job.name, task.label, type(exc).__name__, exc)
         # the robot did the motion (the geometric path is valid) whether or not export worked
         current = path.states[-1].config
         carried = task.payload if task.kind == "pick" else (0.0 if task.kind == "place" else carried)
@@ -209,6 +219,10 @@ def run_job(job: Job, out: str | os.PathLike | None = None, progress: Callable[[
     report = JobReport(job.name, job.source, str(out_dir), results, time.perf_counter() - t0, effort)
     write_text_atomic(out_dir / "report.json", json.dumps(report.to_dict(), indent=1, default=float))
     write_text_atomic(out_dir / "report.md", report.markdown())
+    if figures:
+        from planner.jobs.pictures import write_report_html
+
+        write_report_html(report, out_dir)
     return report
 
 
