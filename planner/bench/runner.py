@@ -8,7 +8,7 @@ stored runs into:
 * ``OUT/logs/<scenario>_t<budget>.log``: one OMPL-format log per scenario and budget;
 * ``OUT/benchmark.db``: the SQLite database of all logs by OMPL's ``ompl_benchmark_statistics``
   (open it in Planner Arena);
-* ``OUT/summary.md``, ``OUT/summary.csv``; ``OUT/figures/*.png``;
+* ``OUT/summary.md``, ``OUT/summary.csv``; ``OUT/figures/*.png``; ``OUT/report.html`` (summary and figures);
 * ``OUT/bench.json``: the request, seeds, environment (package versions, CPU) and counts.
 """
 
@@ -290,6 +290,9 @@ def write_reports(out, request: BenchRequest, records: list[dict], env: dict | N
            f"`{env.get('command') or command_line(request, out)}`")
     files["summary"] = write_summary(out, rows, f"Benchmark {title}", pre)
     files["figures"] = write_figures(out, records, keys, request.planners, request.times, success)
+    from planner.bench.report_html import write_report_html
+
+    files["report"] = write_report_html(out, (out / "summary.md").read_text(encoding="utf-8"), files["figures"])
     # of the last invocation that ran runs (docs/bench.md, "environment.json")
     write_atomic(out / "environment.json", json.dumps(environment_document(env), indent=1))
     return files

@@ -15,12 +15,14 @@ from planner.viz import pyplot
 
 
 def _save(fig, path):
-    return save_figure_atomic(fig, path, dpi=100, bbox_inches="tight")
+    return save_figure_atomic(fig, path, dpi=100)
 
 
-def _grid(n_rows: int, n_cols: int):
+def _grid(n_rows: int, n_cols: int, extra_height: float = 0.0):
+    """Panels in constrained layout (no label overlaps; the figure legend below them)."""
     plt = pyplot()
-    fig, axes = plt.subplots(n_rows, n_cols, figsize=(3.6 * n_cols + 0.6, 3.2 * n_rows), squeeze=False)
+    fig, axes = plt.subplots(n_rows, n_cols, figsize=(3.6 * n_cols + 0.6, 3.2 * n_rows + extra_height), squeeze=False,
+                             layout="constrained")
     return plt, fig, axes
 
 
@@ -28,7 +30,7 @@ def box_plot(success: Callable[[dict], bool], records, scenarios, planners, time
              log: bool = False) -> Path:
     """Box plot of ``field`` over the successful runs, per planner; panels: rows time
     budgets, columns scenarios."""
-    plt, fig, axes = _grid(len(times), len(scenarios))
+    plt, fig, axes = _grid(len(times), len(scenarios), extra_height=0.6)
     for i, t in enumerate(times):
         for j, sc in enumerate(scenarios):
             ax = axes[i][j]
@@ -48,8 +50,9 @@ def box_plot(success: Callable[[dict], bool], records, scenarios, planners, time
                 ax.set_yscale("log")
             if j == 0:
                 ax.set_ylabel(label)
-    fig.suptitle(f"{label} (successful runs; their count under each name)", fontsize=10)
-    fig.tight_layout()
+    fig.suptitle(f"{label} per planner (successful runs; their count under each name), panels: scenario, "
+                 "time budget", fontsize=10)
+    _legend(fig, planners, boxes=True)
     out = _save(fig, target)
     plt.close(fig)
     return out
@@ -59,17 +62,26 @@ def _color(planners, p):
     return f"C{planners.index(p) % 10}"
 
 
-def _legend(fig, planners) -> None:
+def _legend(fig, planners, boxes: bool = False, extra=()) -> None:
+    """The planners' colours (and what a box plot's marks mean, and ``extra`` handles)
+    in one legend below the panels."""
+    from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
-    fig.legend(handles=[Patch(color=_color(planners, p), label=p) for p in planners], loc="lower center",
-               ncol=min(len(planners), 7), fontsize=8, bbox_to_anchor=(0.5, -0.02), frameon=False)
+    handles = [Patch(color=_color(planners, p), label=p) for p in planners]
+    if boxes:
+        handles += [Patch(facecolor="0.85", edgecolor="k", label="box: quartiles"),
+                    Line2D([], [], color="C1", label="median"),
+                    Line2D([], [], color="k", label="whiskers: 1.5 x IQR"),
+                    Line2D([], [], color="k", marker="o", mfc="none", ls="", label="outlier")]
+    handles += list(extra)
+    fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 8), fontsize=8, frameon=False)
 
 
 def success_vs_budget(success: Callable[[dict], bool], records, scenarios, planners, times, target: Path) -> Path:
     """Success rate at each time budget run: grouped bars (one per planner) per budget,
     one panel per scenario; planners that cannot run on a scenario have no bar."""
-    plt, fig, axes = _grid(1, len(scenarios))
+    plt, fig, axes = _grid(1, len(scenarios), extra_height=0.5)
     ts = sorted(times)
     width = 0.8 / max(1, len(planners))
     for j, sc in enumerate(scenarios):
@@ -85,12 +97,13 @@ def success_vs_budget(success: Callable[[dict], bool], records, scenarios, plann
                 ax.bar(x, max(rate, 0.8), width * 0.9, color=_color(planners, p))
         ax.set_xticks(range(len(ts)), [f"{t:g} s" for t in ts])
         ax.set_ylim(0, 105)
-        ax.set_xlabel("time budget (per segment; per run for scenario-level planners)", fontsize=7)
+        ax.set_xlabel("time budget [s]", fontsize=8)
         ax.set_title(sc, fontsize=9)
         if j == 0:
             ax.set_ylabel("success rate [%]")
+    fig.suptitle("Success rate against the time budget (per segment for OMPL planners, per run for the "
+                 "scenario-level planners; a thin bar is 0 %, no bar: the planner cannot run there)", fontsize=10)
     _legend(fig, planners)
-    fig.tight_layout(rect=(0, 0.06, 1, 1))
     out = _save(fig, target)
     plt.close(fig)
     return out
@@ -101,7 +114,7 @@ def solved_within(success: Callable[[dict], bool], records, scenarios, planners,
     that stop at their first solution this is the success rate a total time limit of t
     would give (up to the way the budget splits over segments); optimizing planners use
     their whole budget, so their curve rises only at its end."""
-    plt, fig, axes = _grid(1, len(scenarios))
+    plt, fig, axes = _grid(1, len(scenarios), extra_height=0.5)
     t_max = max(times)
     for j, sc in enumerate(scenarios):
         ax = axes[0][j]
@@ -122,12 +135,16 @@ def solved_within(success: Callable[[dict], bool], records, scenarios, planners,
                 ax.plot([end], [0.0], "x", color=_color(planners, p))
         ax.set_xscale("log")
         ax.set_ylim(-3, 103)
-        ax.set_xlabel("planning time t [s]", fontsize=8)
+        ax.set_xlabel("planning time t [s] (log)", fontsize=8)
         ax.set_title(f"{sc} (budget {t_max:g} s)", fontsize=9)
+        ax.grid(alpha=0.3)
         if j == 0:
             ax.set_ylabel("runs solved within t [%]")
-    _legend(fig, planners)
-    fig.tight_layout(rect=(0, 0.06, 1, 1))
+    from matplotlib.lines import Line2D
+
+    fig.suptitle(f"Runs solved within a planning time t, at the largest budget ({t_max:g} s)", fontsize=10)
+    _legend(fig, planners, extra=[Line2D([], [], color="0.3", marker="x", ls="",
+                                         label="no run solved (at its longest planning time)")])
     out = _save(fig, target)
     plt.close(fig)
     return out
@@ -141,7 +158,7 @@ def write_figures(out, records, scenarios, planners, times, success: Callable[[d
         box_plot(success, records, scenarios, planners, times, "planning_time", "planning time [s]", d / "time.png", log=True),
         box_plot(success, records, scenarios, planners, times, "platform_length", "platform path length [m]", d / "length_platform.png"),
         box_plot(success, records, scenarios, planners, times, "bases_length", "bases' path length [m]", d / "length_bases.png"),
-        box_plot(success, records, scenarios, planners, times, "margin_min", "least capacity margin along the path", d / "margin.png"),
+        box_plot(success, records, scenarios, planners, times, "margin_min", "least capacity margin along the path [N]", d / "margin.png"),
         success_vs_budget(success, records, scenarios, planners, times, d / "success_vs_budget.png"),
         solved_within(success, records, scenarios, planners, times, d / "solved_within.png"),
     ]

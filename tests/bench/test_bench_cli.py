@@ -35,8 +35,15 @@ def test_small_benchmark(tmp_path, capsys):
     assert cap.out.count("\n") == 1 and "4 of 4 runs stored" in cap.out
     assert "[4/4] planar_2base RRTConnect t=1 seed 2: ok" in cap.err  # the progress lines
     for name in ("bench.json", "benchmark.db", "summary.md", "summary.csv", "environment.json",
-                 "logs/planar_2base_t0.5.log", "logs/planar_2base_t1.log", "figures/time.png"):
+                 "logs/planar_2base_t0.5.log", "logs/planar_2base_t1.log", "figures/time.png", "report.html"):
         assert (out / name).exists(), name
+    # report.html: the summary's table and every figure, by links that resolve from the report
+    import re
+
+    page = (out / "report.html").read_text()
+    imgs = re.findall(r'<img src="([^"]+)"', page)
+    assert sorted(imgs) == sorted(f"figures/{p.name}" for p in (out / "figures").glob("*.png")) and len(imgs) == 6
+    assert "<table>" in page and "RRTConnect" in page and "planar_2base" in page
     assert len(list((out / "paths").glob("*.path.json"))) == 4
     rc = run(["bench", "planar_2base", "--planners", "RRTConnect", "--runs", "2", "--time", "0.5,1", "--out", str(out)])
     assert rc == 0 and "0 run now, 4 kept" in capsys.readouterr().out
