@@ -48,13 +48,17 @@ def plot_time_sets(res: RedundancyResult, chosen: list[tuple[int, int]], path: P
         ax.plot(res.t1[res.pareto[:, 0]], res.t2[res.pareto[:, 1]], "o", color="tab:blue", ms=4,
                 label=f"Pareto set ({len(res.pareto)})")
     for q, (a, b) in enumerate(chosen):
-        ax.plot(res.t1[a], res.t2[b], "o", color="red", ms=7)
+        ax.plot(res.t1[a], res.t2[b], "o", color="red", ms=7, label="chosen time sets (P1, P2, ...)" if q == 0 else None)
         ax.annotate(f"P{q + 1}", (res.t1[a], res.t2[b]), textcoords="offset points", xytext=(-20, -4), color="red")
     ax.set_xlabel("$t_1$ [s]")
     ax.set_ylabel("$t_2$ [s]")
     ax.set_title("feasible (green) and unfeasible (grey) time sets")
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(loc="upper left", fontsize=8)
+    from matplotlib.patches import Patch
+
+    handles, _ = ax.get_legend_handles_labels()
+    handles = [Patch(facecolor="#b7e4b0", label="feasible time set"),
+               Patch(facecolor="#d9d9d9", label="unfeasible time set")] + handles
+    ax.legend(handles=handles, loc="upper left", fontsize=8)
     save_figure(fig, path)
     plt.close(fig)
 

@@ -53,8 +53,8 @@ def plot_trajectory(scenario: Scenario, trajectory_file, target) -> Path:
     ax[1].set_ylabel("base position [m]")
     for i, c in enumerate(robot.cables):
         ax[2].plot(t, tr.cable_speed[:, i], color=cc[i], label=f"cable {c.name}")
-    for v in np.unique(lim.cable_speed):
-        ax[2].axhline(v, color="tab:red", ls=":", lw=1)
+    for n, v in enumerate(np.unique(lim.cable_speed)):
+        ax[2].axhline(v, color="tab:red", ls=":", lw=1, label="limit" if n == 0 else None)
         ax[2].axhline(-v, color="tab:red", ls=":", lw=1)
     ax[2].set_ylabel("cable speed [m/s]\n(limits dotted)")
     for j, b in enumerate(robot.bases):
@@ -63,18 +63,18 @@ def plot_trajectory(scenario: Scenario, trajectory_file, target) -> Path:
                        label=f"{b.name} speed")
         if lim.yaw_rate[j] > 0:
             ax[3].plot(t, np.abs(tr.base_rate[:, j, 2]) / lim.yaw_rate[j], color=cc[j], ls="--", label=f"{b.name} |yaw rate|")
-    ax[3].axhline(1.0, color="tab:red", ls=":", lw=1)
+    ax[3].axhline(1.0, color="tab:red", ls=":", lw=1, label="limit")
     ax[3].set_ylabel("base speed, yaw rate\n/ limit")
     for i, c in enumerate(robot.cables):
         ax[4].plot(t, tr.tension[:, i], color=cc[i], label=f"cable {c.name}")
-    for v in np.unique(np.r_[robot.arrays.t_min, robot.arrays.t_max]):
-        ax[4].axhline(v, color="tab:red", ls=":", lw=1)
+    for n, v in enumerate(np.unique(np.r_[robot.arrays.t_min, robot.arrays.t_max])):
+        ax[4].axhline(v, color="tab:red", ls=":", lw=1, label="limit" if n == 0 else None)
     ax[4].set_ylabel("tension [N]\n(limits dotted)")
     for j, b in enumerate(robot.bases):
         if robot.arrays.base_has_cables[j]:
             ax[5].plot(t, Z[:, j, 0], color=cc[j], label=f"{b.name} xi")
             ax[5].plot(t, Z[:, j, 1], color=cc[j], ls="--", label=f"{b.name} eta")
-    ax[5].axhspan(0.0, 1.0, color="0.92", zorder=0)
+    ax[5].axhspan(0.0, 1.0, color="0.92", zorder=0, label="stable band [0, 1]")
     ax[5].set_ylim(-0.1, 1.1)
     ax[5].set_ylabel("normalised ZMP\n(stable in [0, 1])")
     ax[5].set_xlabel("time [s]")
