@@ -57,7 +57,7 @@ def open_and_play(html: Path, browser: str) -> dict:
         n1 = page.evaluate("window.mcdprViewer.drawn")
         fps = (n1 - n0 - 10) / 2.0
         info = page.evaluate("({samples: window.mcdprViewer.samples, frames: window.mcdprViewer.frames, "
-                             "t: window.mcdprViewer.time()})")
+                             "t: window.mcdprViewer.time(), marks: window.mcdprViewer.marks})")
         b.close()
     return {"open_s": t_open, "playing_s": t_play, "fps": fps, "errors": errors, **info}
 
@@ -88,7 +88,9 @@ def main() -> int:
            "samples": runs[0]["samples"], "display_frames": runs[0]["frames"], "trajectory_mb": round(traj_mb, 1),
            "page_mb": round(size_mb, 2), "mcdpr_view_s": round(t_write, 2),
            "open_s": [round(r["open_s"], 3) for r in runs], "playing_s": [round(r["playing_s"], 3) for r in runs],
-           "fps": [r["fps"] for r in runs], "errors": sum(len(r["errors"]) for r in runs),
+           "fps": [r["fps"] for r in runs],
+           "marks_ms": {k: [round(r["marks"][k]) for r in runs] for k in ("script", "parsed", "built", "drawn")},
+           "errors": sum(len(r["errors"]) for r in runs),
            "machine": f"{platform.machine()}, {os.cpu_count()} cores, load {load:.1f}", "browser": a.browser,
            "webgl": "SwiftShader (software)"}
     med = statistics.median
@@ -103,6 +105,11 @@ Trajectory: {res['trajectory']}: {res['samples']} samples ({res['trajectory_mb']
 | open (navigation to first frame drawn) [s] | {med(res['open_s']):.2f} | {', '.join(f'{v:.2f}' for v in res['open_s'])} |
 | playing (open + 10 frames played) [s] | {med(res['playing_s']):.2f} | {', '.join(f'{v:.2f}' for v in res['playing_s'])} |
 | frames drawn per second while playing | {med(res['fps']):.1f} | {', '.join(f'{v:.1f}' for v in res['fps'])} |
+
+Where the opening time goes (ms after navigation started, medians): the viewer's script starts (three.js
+and the page parsed) at {med(res['marks_ms']['script']):.0f}; the scene's numbers parsed at
+{med(res['marks_ms']['parsed']):.0f}; the 3-D scene built (most of it: creating the WebGL context) at
+{med(res['marks_ms']['built']):.0f}; the first frame drawn (its shaders compiled) at {med(res['marks_ms']['drawn']):.0f}.
 
 Console or page errors: {res['errors']}.
 """

@@ -157,7 +157,7 @@ def render_animation(scene: dict, target: str | os.PathLike, fps: float = 15.0, 
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
     ax.set_zlim(0.0, zmax)
-    ax.set_box_aspect((x1 - x0, y1 - y0, zmax), zoom=1.25)
+    ax.set_box_aspect((x1 - x0, y1 - y0, zmax), zoom=1.05)
     from matplotlib.ticker import MaxNLocator
 
     ax.zaxis.set_major_locator(MaxNLocator(3))
@@ -276,7 +276,7 @@ class _Writer:
         else:
             from PIL import Image
 
-            self.frames.append(Image.fromarray(rgb).quantize(colors=128, method=Image.Quantize.MEDIANCUT))
+            self.frames.append(Image.fromarray(rgb).quantize(colors=256, method=Image.Quantize.MEDIANCUT))
 
     def close(self) -> None:
         if self.gen is not None:

@@ -3,7 +3,9 @@
 // window.mcdprViewer is the hook tests and scripts use: setTime(t), play(), pause(), ...
 (function () {
   "use strict";
+  const marks = { script: performance.now() };  // ms since navigation started
   const S = JSON.parse(document.getElementById("scene-data").textContent);
+  marks.parsed = performance.now();
   const T = THREE;
   const $ = (id) => document.getElementById(id);
   const F = S.frames;
@@ -371,8 +373,12 @@
     ready: false, drawn: 0,
   };
   window.mcdprViewer = api;
+  marks.built = performance.now();
   legend();
   apply(F.t[0]);
   resize();
+  if (renderer) renderer.getContext().finish();
+  marks.drawn = performance.now();
+  api.marks = marks;
   api.ready = true;
 })();
