@@ -6,7 +6,9 @@ and `mcdpr time PATH --method cubic --duration 600 --rate 100` (60,001 samples) 
 temporary directory. Then `mcdpr view` writes the page (timed: that is Python reading the
 file and thinning it for display), and each repeat opens it in a fresh browser: "open" is
 from navigation to the viewer's ready flag (three.js and the scene parsed, first frame
-drawn), "playing" until 10 more frames have been drawn after pressing play. Writes
+drawn), "playing" until 10 more frames have been drawn after play; the browser's own clock
+(from the navigation's start) gives when the first frame was drawn and when the first
+frame that moved was drawn. Writes
 results/viewer_load/summary.md and summary.json.
 
     python scripts/measure_viewer_load.py [--trajectory FILE] [--repeats 5] [--out results/viewer_load]
@@ -50,7 +52,9 @@ def open_and_play(html: Path, browser: str) -> dict:
         page.wait_for_function("window.mcdprViewer && window.mcdprViewer.ready", timeout=60000, polling=10)
         t_open = time.perf_counter() - t0
         n0 = page.evaluate("window.mcdprViewer.drawn")
-        page.click("#play")
+        page.evaluate("window.mcdprViewer.play()")  # as the play button does, without the driver's click
+        page.wait_for_function(f"window.mcdprViewer.drawn >= {n0 + 2}", timeout=60000, polling=10)
+        first_played_ms = page.evaluate("window.mcdprViewer.drawnAt")  # the first frame that moved
         page.wait_for_function(f"window.mcdprViewer.drawn >= {n0 + 10}", timeout=60000, polling=10)
         t_play = time.perf_counter() - t0
         page.wait_for_timeout(2000)
@@ -59,7 +63,8 @@ def open_and_play(html: Path, browser: str) -> dict:
         info = page.evaluate("({samples: window.mcdprViewer.samples, frames: window.mcdprViewer.frames, "
                              "t: window.mcdprViewer.time(), marks: window.mcdprViewer.marks})")
         b.close()
-    return {"open_s": t_open, "playing_s": t_play, "fps": fps, "errors": errors, **info}
+    return {"open_s": t_open, "playing_s": t_play, "fps": fps, "errors": errors, "first_played_ms": first_played_ms,
+            **info}
 
 
 def main() -> int:
@@ -90,6 +95,7 @@ def main() -> int:
            "open_s": [round(r["open_s"], 3) for r in runs], "playing_s": [round(r["playing_s"], 3) for r in runs],
            "fps": [r["fps"] for r in runs],
            "marks_ms": {k: [round(r["marks"][k]) for r in runs] for k in ("script", "parsed", "built", "drawn")},
+           "first_played_ms": [round(r["first_played_ms"]) for r in runs],
            "errors": sum(len(r["errors"]) for r in runs),
            "machine": f"{platform.machine()}, {os.cpu_count()} cores, load {load:.1f}", "browser": a.browser,
            "webgl": "SwiftShader (software)"}
@@ -102,8 +108,10 @@ Trajectory: {res['trajectory']}: {res['samples']} samples ({res['trajectory_mb']
 
 | measure | median | runs |
 |---|---|---|
-| open (navigation to first frame drawn) [s] | {med(res['open_s']):.2f} | {', '.join(f'{v:.2f}' for v in res['open_s'])} |
-| playing (open + 10 frames played) [s] | {med(res['playing_s']):.2f} | {', '.join(f'{v:.2f}' for v in res['playing_s'])} |
+| browser clock (from the navigation's start): first frame drawn [s] | {med(res['marks_ms']['drawn']) / 1000:.2f} | {', '.join(f'{v / 1000:.2f}' for v in res['marks_ms']['drawn'])} |
+| browser clock: first frame played (play pressed as soon as the page was ready) [s] | {med(res['first_played_ms']) / 1000:.2f} | {', '.join(f'{v / 1000:.2f}' for v in res['first_played_ms'])} |
+| driver clock (from the goto call, the tab's start included): open, first frame drawn [s] | {med(res['open_s']):.2f} | {', '.join(f'{v:.2f}' for v in res['open_s'])} |
+| driver clock: open + 10 frames played [s] | {med(res['playing_s']):.2f} | {', '.join(f'{v:.2f}' for v in res['playing_s'])} |
 | frames drawn per second while playing | {med(res['fps']):.1f} | {', '.join(f'{v:.1f}' for v in res['fps'])} |
 
 Where the opening time goes (ms after navigation started, medians): the viewer's script starts (three.js

@@ -218,6 +218,7 @@
   const state = { mu: null, binding: "" };
   function draw() {
     api.drawn += 1;
+    api.drawnAt = performance.now();
     if (renderer) renderer.render(scene, camera);
     drawPlot();
   }
@@ -370,7 +371,7 @@
     setTime(t) { setPlaying(false); apply(t); draw(); return current; },
     time: () => current, play: () => setPlaying(true), pause: () => setPlaying(false),
     isPlaying: () => playing, margin: () => state.mu, binding: () => state.binding,
-    ready: false, drawn: 0,
+    ready: false, drawn: 0, drawnAt: 0,
   };
   window.mcdprViewer = api;
   marks.built = performance.now();
