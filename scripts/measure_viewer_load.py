@@ -27,6 +27,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from planner.viz.scene import MAX_FRAMES
+
 ROOT = Path(__file__).resolve().parents[1]
 ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--disable-gpu-sandbox"]
 
@@ -103,7 +105,7 @@ def main() -> int:
     md = f"""# Viewer load time (`python scripts/measure_viewer_load.py --repeats {a.repeats}`)
 
 Trajectory: {res['trajectory']}: {res['samples']} samples ({res['trajectory_mb']} MB of JSON), shown as
-{res['display_frames']} display frames. Page: {res['page_mb']} MB, written by `mcdpr view` in
+{res['display_frames']} display frames (the cap: {MAX_FRAMES}). Page: {res['page_mb']} MB, written by `mcdpr view` in
 {res['mcdpr_view_s']} s. Headless Chromium ({res['browser']}), WebGL by {res['webgl']}; {res['machine']}.
 
 | measure | median | runs |
