@@ -1,0 +1,237 @@
+"""How the costs grow with the size of the problem (issue 18 D4), each case against the
+smallest one in the same run; a table and log-log figures in OUT (default results/scaling/).
+
+* ``obstacles``: full validity checks per second (collision + cable lengths + capacity
+  margin, called from OMPL's motion validator as the planners call it:
+  ``scripts/bench_planning.py``'s edge walk) on ``mopick_test`` with N extra shelves (10,
+  100, 1,000, 10,000) in rows around the robot's working area, the floor grown to hold
+  them; the fitted exponent of checks/s against N says whether the broad phase keeps the
+  cost flat (target: >= 50,000 checks/s at 1,000 obstacles).
+* ``bases``: capacity margin evaluations per second (batched, arrays in and out, and one
+  call at a time) for robots with 4 to 8 bases on a circle: ``point3`` (one cable per base,
+  MoPICK's bases) and ``spatial6`` (two cables per base to a box platform).
+
+Transcription solve time against its step count is measured by
+``scripts/bench_transcription_steps.py``; RRTConnect time against the floor size is not
+measured here yet.
+
+Usage: python scripts/bench_scaling.py [--out results/scaling] [--obstacles 10,100,1000,10000]
+       [--bases 4,5,6,7,8] [--edges 2000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+import os
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "scripts"))
+
+
+def with_shelves(scenario, count: int, seed: int = 1):
+    """``scenario`` with ``count`` more shelves (2.2 x 0.8 x 2.0 m boxes) in rows 3.2 m apart
+    around its floor (outside it, so its start stays valid), the floor grown to hold them."""
+    from planner.scenario.model import Box
+
+    lo, hi = np.asarray(scenario.floor, dtype=float)
+    rng = np.random.default_rng(seed)
+    pitch_x, pitch_y = 2.6, 3.2
+    boxes, ring = [], 0
+    while len(boxes) < count:
+        ring += 1
+        # the ring of rows ring * 3.2 m beyond the original floor
+        x0, y0 = lo[0] - ring * pitch_y, lo[1] - ring * pitch_y
+        x1, y1 = hi[0] + ring * pitch_y, hi[1] + ring * pitch_y
+        xs = np.arange(x0, x1, pitch_x)
+        for y in (y0, y1):
+            for x in xs:
+                boxes.append((x, y))
+        ys = np.arange(y0 + pitch_y, y1 - pitch_y + 1e-9, pitch_y)
+        for x in (x0, x1):
+            for y in ys:
+                boxes.append((x, y))
+    boxes = boxes[:count]
+    rng.shuffle(boxes)
+    obstacles = tuple(scenario.obstacles) + tuple(
+        Box(f"shelf-{k}", np.array([x, y, 1.0]), np.array([2.2, 0.8, 2.0]), float(rng.choice([0.0, math.pi / 2])))
+        for k, (x, y) in enumerate(boxes))
+    pts = np.array(boxes) if boxes else np.zeros((0, 2))
+    f_lo = np.minimum(lo, pts.min(axis=0) - 2.0) if len(pts) else lo
+    f_hi = np.maximum(hi, pts.max(axis=0) + 2.0) if len(pts) else hi
+    return dataclasses.replace(scenario, obstacles=obstacles, floor=np.array([f_lo, f_hi]))
+
+
+def obstacle_scaling(counts: list[int], edges: int) -> list[dict]:
+    from bench_planning import edge_check_rate
+
+    from planner.scenario import load_scenario
+
+    base = load_scenario("mopick_test")
+    rows = []
+    for n in [0] + counts:
+        sc = with_shelves(base, n)
+        t0 = time.perf_counter()
+        r = edge_check_rate(sc, edges=edges)
+        rows.append({"extra_obstacles": n, "obstacles": len(sc.obstacles), "floor_m": (sc.floor[1] - sc.floor[0]).tolist(),
+                     "checks_per_second": r["full"]["checks_per_second"],
+                     "trivial_checks_per_second": r["trivial"]["checks_per_second"],
+                     "valid_edges": r["full"]["valid_edges"], "seconds": time.perf_counter() - t0})
+        print(f"[obstacles] {len(sc.obstacles):6d} obstacles: {rows[-1]['checks_per_second']:10.0f} checks/s "
+              f"(trivial checker {rows[-1]['trivial_checks_per_second']:.0f}/s)", flush=True)
+    return rows
+
+
+def ring_robot(model: str, p: int):
+    """A robot of ``p`` bases on a circle of radius 3 m: ``point3`` MoPICK bases with one cable
+    each, or ``spatial6`` with two cables per base to a 0.6 x 0.36 x 0.2 m box platform."""
+    from planner.model.loader import read_toml, robot_from_dict
+
+    mopick = read_toml(ROOT / "environments" / "robots" / "mopick.toml")
+    base = dict(mopick["bases"][0])
+    raw = {"name": f"ring-{model}-{p}", "gravity": 9.81, "defaults": {"cable": dict(mopick["defaults"]["cable"])},
+           "bases": [], "cables": []}
+    if model == "point3":
+        raw["platform"] = {"model": "point3", "mass": 1.0}
+    else:
+        raw["platform"] = {"model": "spatial6", "mass": 5.0, "com": [0.0, 0.0, 0.0], "inertia": [0.071, 0.167, 0.204],
+                           "size": [0.6, 0.36, 0.2]}
+        raw["defaults"]["cable"]["tension"] = [0.0, 45.0]
+    for j in range(p):
+        b = dict(base, name=f"B{j + 1}", mass=30.0 if model == "point3" else 150.0)
+        raw["bases"].append(b)
+        if model == "point3":
+            raw["cables"].append({"name": f"c{j + 1}", "base": b["name"], "exit": [0.0, 0.0, 1.6], "anchor": [0.0, 0.0, 0.0]})
+        else:
+            a = 2 * math.pi * j / p
+            for k, dz in enumerate((0.1, -0.1)):
+                raw["cables"].append({"name": f"c{j + 1}{k + 1}", "base": b["name"], "exit": [0.0, 0.0, 2.4],
+                                      "anchor": [0.3 * math.cos(a), 0.18 * math.sin(a), dz]})
+    return robot_from_dict(raw, source=f"<ring {model} {p}>")
+
+
+def base_scaling(counts: list[int], batch: int = 20000, singles: int = 2000) -> list[dict]:
+    import planner
+    from planner.model.config import Configuration
+
+    rows = []
+    for model in ("point3", "spatial6"):
+        for p in counts:
+            robot = ring_robot(model, p)
+            rng = np.random.default_rng(p)
+            ang = 2 * np.pi * np.arange(p) / p
+            layout = np.stack([3 * np.cos(ang), 3 * np.sin(ang), ang + np.pi], axis=1)
+            n_pose = 3 if model == "point3" else 6
+            poses = np.zeros((batch, n_pose))
+            poses[:, :2] = rng.uniform(-1.0, 1.0, (batch, 2))
+            poses[:, 2] = rng.uniform(0.6, 1.2, batch)
+            if model == "spatial6":
+                poses[:, 3:] = rng.uniform(-0.1, 0.1, (batch, 3))
+            bases = np.broadcast_to(layout, (batch, p, 3)).copy()
+            planner.margin(robot, (poses[:100], bases[:100]))  # compile / load the kernels
+            planner.margin(robot, Configuration(poses[0], layout))
+            t0 = time.perf_counter()
+            mu = planner.margin(robot, (poses, bases))
+            t_batch = time.perf_counter() - t0
+            times = []
+            for k in range(singles):
+                c = Configuration(poses[k], layout)
+                t1 = time.perf_counter()
+                planner.margin(robot, c)
+                times.append(time.perf_counter() - t1)
+            rows.append({"model": model, "bases": p, "cables": robot.m, "batch_per_second": batch / t_batch,
+                         "single_us": 1e6 * statistics.median(times), "feasible_share": float(np.mean(mu >= 0))})
+            print(f"[bases] {model} {p} bases, {robot.m} cables: {rows[-1]['batch_per_second']:10.0f}/s batched, "
+                  f"{rows[-1]['single_us']:.1f} us single", flush=True)
+    return rows
+
+
+def exponent(x, y) -> float:
+    """Least-squares slope of log y against log x."""
+    lx, ly = np.log(np.asarray(x, dtype=float)), np.log(np.asarray(y, dtype=float))
+    if len(lx) < 2:
+        return float("nan")
+    return float(np.polyfit(lx, ly, 1)[0])
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--out", default="results/scaling")
+    ap.add_argument("--obstacles", default="10,100,1000,10000")
+    ap.add_argument("--bases", default="4,5,6,7,8")
+    ap.add_argument("--edges", type=int, default=2000)
+    args = ap.parse_args(argv)
+    from planner.atomic import write_text_atomic
+    from planner.viz import pyplot
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    load0 = os.getloadavg()
+    obs = obstacle_scaling([int(v) for v in args.obstacles.split(",") if v], args.edges)
+    bas = base_scaling([int(v) for v in args.bases.split(",") if v])
+    load1 = os.getloadavg()
+    ref = obs[0]["checks_per_second"]
+    with_extra = [r for r in obs if r["extra_obstacles"] > 0]
+    e_obs = exponent([r["obstacles"] for r in with_extra], [r["checks_per_second"] for r in with_extra])
+    e_b = {m: exponent([r["bases"] for r in bas if r["model"] == m], [1.0 / r["batch_per_second"] for r in bas
+                                                                      if r["model"] == m]) for m in ("point3", "spatial6")}
+    doc = {"command": "python scripts/bench_scaling.py " + " ".join(argv if argv is not None else sys.argv[1:]),
+           "load_average": [load0, load1], "obstacles": obs, "bases": bas,
+           "exponents": {"checks_per_second_vs_obstacles": e_obs,
+                         **{f"seconds_per_margin_vs_bases_{m}": v for m, v in e_b.items()}}}
+    write_text_atomic(out / "scaling.json", json.dumps(doc, indent=1))
+    lines = ["# Scaling", "", f"Command: `{doc['command']}`; load average {load0[0]:.1f} at the start, "
+             f"{load1[0]:.1f} at the end (2-core machine).", "",
+             "## Validity checks against the number of obstacles (MoPICK, mopick_test plus shelves)", "",
+             "| obstacles | floor [m] | checks/s | of the smallest case | trivial checker [checks/s] |",
+             "|---:|---|---:|---:|---:|"]
+    for r in obs:
+        lines.append(f"| {r['obstacles']} | {r['floor_m'][0]:.0f} x {r['floor_m'][1]:.0f} | {r['checks_per_second']:.0f} | "
+                     f"{r['checks_per_second'] / ref:.2f} | {r['trivial_checks_per_second']:.0f} |")
+    lines += ["", f"Fitted exponent of checks/s against the obstacle count (cases with shelves): {e_obs:+.3f} "
+              "(0: flat).", "", "## Capacity margin against the number of bases", "",
+              "| platform | bases | cables | batched [configurations/s] | single call [us] | feasible share |",
+              "|---|---:|---:|---:|---:|---:|"]
+    for r in bas:
+        lines.append(f"| {r['model']} | {r['bases']} | {r['cables']} | {r['batch_per_second']:.0f} | "
+                     f"{r['single_us']:.1f} | {r['feasible_share']:.2f} |")
+    lines += ["", "Fitted exponents of the time per batched margin against the base count: " +
+              ", ".join(f"{m} {v:+.2f}" for m, v in e_b.items()), ""]
+    write_text_atomic(out / "scaling.md", "\n".join(lines))
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
+    ax = axes[0]
+    ax.loglog([r["obstacles"] for r in obs], [r["checks_per_second"] for r in obs], "o-", label="full validity check")
+    ax.loglog([r["obstacles"] for r in obs], [r["trivial_checks_per_second"] for r in obs], "s--",
+              label="trivial checker (OMPL's edge walk alone)")
+    ax.axhline(50000, color="grey", lw=0.8, ls=":", label="target 50,000/s")
+    ax.set_xlabel("obstacles in the scenario")
+    ax.set_ylabel("states checked per second [1/s]")
+    ax.set_title(f"Validity checks vs obstacles (exponent {e_obs:+.2f})")
+    ax.legend(fontsize=8)
+    ax = axes[1]
+    for m, mk in (("point3", "o-"), ("spatial6", "s-")):
+        rs = [r for r in bas if r["model"] == m]
+        ax.loglog([r["bases"] for r in rs], [1e6 / r["batch_per_second"] for r in rs], mk, label=f"{m}, batched")
+        ax.loglog([r["bases"] for r in rs], [r["single_us"] for r in rs], mk.replace("-", "--"), label=f"{m}, single call")
+    ax.set_xlabel("bases (point3: 1 cable each; spatial6: 2 each)")
+    ax.set_ylabel("time per capacity margin [us]")
+    ax.set_title("Capacity margin vs bases")
+    ax.legend(fontsize=8)
+    fig.savefig(out / "scaling.png", dpi=110)
+    plt.close(fig)
+    print(f"written to {out}/ (scaling.md, scaling.json, scaling.png)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
