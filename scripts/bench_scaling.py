@@ -8,7 +8,8 @@ smallest one in the same run; a table and log-log figures in OUT (default result
   them; the fitted exponent of checks/s against N says whether the broad phase keeps the
   cost flat (target: >= 50,000 checks/s at 1,000 obstacles).
 * ``bases``: capacity margin evaluations per second (batched, arrays in and out, and one
-  call at a time) for robots with 4 to 8 bases on a circle: ``point3`` (one cable per base,
+  call at a time through ``planner.margin``, whose Python shell builds the required wrench
+  set on every call) for robots with 4 to 8 bases on a circle: ``point3`` (one cable per base,
   MoPICK's bases) and ``spatial6`` (two cables per base to a box platform).
 
 Transcription solve time against its step count is measured by
@@ -223,6 +224,9 @@ def main(argv=None) -> int:
         rs = [r for r in bas if r["model"] == m]
         ax.loglog([r["bases"] for r in rs], [1e6 / r["batch_per_second"] for r in rs], mk, label=f"{m}, batched")
         ax.loglog([r["bases"] for r in rs], [r["single_us"] for r in rs], mk.replace("-", "--"), label=f"{m}, single call")
+    counts = sorted({r["bases"] for r in bas})
+    ax.set_xticks(counts, [str(c) for c in counts])
+    ax.minorticks_off()
     ax.set_xlabel("bases (point3: 1 cable each; spatial6: 2 each)")
     ax.set_ylabel("time per capacity margin [us]")
     ax.set_title("Capacity margin vs bases")
