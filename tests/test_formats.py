@@ -38,7 +38,7 @@ def test_format_names_are_unique_and_documented():
     import planner.formats as m
 
     every = {v.name for v in vars(m).values() if isinstance(v, Format)}
-    assert every == documented_fields("Every JSON file the package writes opens with")
+    assert every == documented_fields("Every JSON file and `--json` output of the `mcdpr` commands opens with")
 
 
 def test_load_path_refuses_a_trajectory_and_a_newer_version(tmp_path):

@@ -169,7 +169,7 @@ def test_report_fields(solved):
         for key in ("ipopt_status", "iterations", "build_time", "solve_time", "objective", "step_times", "dt"):
             assert key in e, key
         np.testing.assert_allclose(e["step_times"], np.arange(len(path.states)) * e["dt"])
-        assert e["iterations"] > 0 and e["solve_time"] > 0 and e["build_time"] > 0
+        assert e["iterations"] > 0 and e["solve_time"] > 0 and e["build_time"] >= 0  # 0 when the build was cached
         # the speed (against the thesis' fmincon: 2174 s and 636 s) is measured by
         # scripts/bench_transcription.py, not here: a wall-clock bound fails on a loaded machine
 
