@@ -101,9 +101,9 @@ def run_benchmark(request: BenchRequest, out, executor, progress: bool = True,
         executor.close()
         inv.update(executed=executed, wall_time=time.perf_counter() - t0, load_average_end=envmod.load_average(),
                    finished=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"))
-        n_done = sum(1 for s in specs if s.run_id in load_records(out))
+        stored = load_records(out)  # once: each record is a file to parse (41 MB for the shipped benchmark)
+        n_done = sum(1 for s in specs if s.run_id in stored)
         _write_manifest(out, manifest, request, len(specs), n_done, env["command"])
-    stored = load_records(out)
     records = [stored[s.run_id] for s in specs if s.run_id in stored]
     outcome = BenchOutcome(executed, len(specs) - len(todo), records, wall_time=time.perf_counter() - t0)
     if report:
