@@ -68,12 +68,13 @@ class IterativeExtras(PlannerExtras):
     options: dict = field(default_factory=dict)
     failed_segment: int | None = None
 
-    KEYS: ClassVar[tuple[str, ...]] = ("iterations", "combinations", "validity_checks", "margin_evaluations",
-                                       "step_reductions", "options", "failed_segment")
+    COUNTS: ClassVar[tuple[str, ...]] = ("iterations", "combinations", "validity_checks", "margin_evaluations",
+                                         "step_reductions")
+    KEYS: ClassVar[tuple[str, ...]] = COUNTS + ("options", "failed_segment")
 
     @classmethod
     def of(cls, extra: dict) -> "IterativeExtras":
-        return cls(record=dict(extra), **{k: int(extra.get(k, 0)) for k in cls.KEYS[:5]},
+        return cls(record=dict(extra), **{k: int(extra.get(k, 0)) for k in cls.COUNTS},
                    options=dict(extra.get("options") or {}), failed_segment=_int(extra.get("failed_segment")))
 
 

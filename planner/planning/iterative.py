@@ -601,11 +601,6 @@ class _HitFilter:
         self.base_r = np.array([_body_radius(b) for b in robot.bases]) + 1e-6
         self.base_h = np.array([float(b.height) for b in robot.bases])
 
-    @staticmethod
-    def _seg_box(p0, p1, r, bx):
-        cx, cy, cz, hx, hy, hz, co, si = bx
-        return segments_may_hit_box(p0, p1, r, (cx, cy, cz), (hx, hy, hz), co, si)
-
     def hits(self, poses: np.ndarray, bases: np.ndarray) -> np.ndarray:
         """(N,) bool for poses (N, n) and bases (N, p, 3): whether anything may touch."""
         return self.count(poses, bases) > 0
@@ -619,9 +614,8 @@ class _HitFilter:
         pos = _anchors_origin(ra, poses)  # (N, 3)
         r = self.cable_r[None, :]
         out = np.zeros(len(poses), dtype=np.int64)
-        for bx in self.boxes:
-            out += np.sum(self._seg_box(b, a, r, bx), axis=1)
-            cx, cy, cz, hx, hy, hz, co, si = bx
+        for cx, cy, cz, hx, hy, hz, co, si in self.boxes:
+            out += np.sum(segments_may_hit_box(b, a, r, (cx, cy, cz), (hx, hy, hz), co, si), axis=1)
             dx, dy = pos[:, 0] - cx, pos[:, 1] - cy
             ex = np.maximum(np.abs(co * dx + si * dy) - hx, 0.0)
             ey = np.maximum(np.abs(-si * dx + co * dy) - hy, 0.0)

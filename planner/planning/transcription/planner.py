@@ -361,10 +361,11 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
             accepted = None
     mu = report.margins
     states = []
+    ev = margin_evaluator(robot)
     for e in range(st.steps):
         cfg = Configuration(P[e], B[e])
         try:
-            binding = ", ".join(binding_names(robot, cfg, rws[e], margin_evaluator(robot))[1])
+            binding = ", ".join(binding_names(robot, cfg, rws[e], ev)[1])
         except Exception as exc:  # noqa: BLE001 - naming must not lose the path
             binding = f"? ({type(exc).__name__})"
         states.append(PathState(P[e].copy(), B[e].copy(), float(mu[e]), binding, int(seg[e])))
