@@ -10,6 +10,8 @@ Modules, one job each:
 * :mod:`.clearance` - exact separating-plane clearance and base-distance rows over the
   straight motion between consecutive steps (not only at the steps);
 * :mod:`.problem` - the NLP (SX + ``nlpsol``/IPOPT) and its build cache;
+* :mod:`.derivatives` - its exact sparse derivatives, assembled from those of its parts
+  (one step's rows, one clearance pair's rows) differentiated once each;
 * :mod:`.initial` - straight-line guesses and warm starts from any path;
 * :mod:`.route` - the floor-routed guess and the choice between it and the straight lines
   (a departure from the thesis: ``guess="straight"`` keeps the thesis' guess alone);

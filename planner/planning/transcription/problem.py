@@ -23,7 +23,11 @@ bounds and the platform height range (Eq. 6.28a) are variable bounds. Objective 
 Why ``nlpsol`` with SX rather than ``Opti``: Opti builds an MX graph, and on this kind of
 machine the same MoPICK transcription took 133 s through Opti/MX against 13 s with SX
 (``/work/shared/design/libraries.md``); SX expressions give IPOPT exact, sparse first and
-second derivatives evaluated by CasADi's SX virtual machine. The built solver depends only
+second derivatives evaluated by CasADi's SX virtual machine. The derivatives are not
+generated from the whole program: each part (the step rows, each clearance pair's rows) is
+differentiated once and its derivatives scattered to every step that uses it
+(:mod:`.derivatives`; the same values, built 2x faster on mopick_test and room-0014 of the
+robustness rooms). The built solver depends only
 on the problem's structure (robot and base yaws, N, obstacles and clearance, the platform
 height range that prunes clearance pairs, the number of required-wrench vertices) and is
 cached on that key: start, way-points, dt, weights, margin_min, bounds and the required
@@ -174,10 +178,12 @@ def unpack_parts(pv, p: int, m: int) -> clr.Parts:
 
 
 def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, ipopt: dict,
-          active: np.ndarray | None = None) -> Built:
+          active: np.ndarray | None = None, assembled: bool = True) -> Built:
     """Build the NLP and its IPOPT solver (see the module docstring); ``active`` as for
     :func:`get_built` (the separating directions of the pairs left out stay in the layout
-    and are fixed by their bounds)."""
+    and are fixed by their bounds). ``assembled``: give IPOPT the derivatives assembled
+    from each part's (:mod:`.derivatives`, the default) rather than let ``nlpsol``
+    differentiate the whole program (the same values, several times slower to build)."""
     import casadi as ca
 
     t0 = time.perf_counter()
@@ -257,7 +263,7 @@ def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, 
     parts_fn = ca.Function("parts", [x_s], [parts_vector(*geometry(robot, yaw, x_s)[:4])])
     pv0, pv1 = ca.SX.sym("parts0", parts_fn.size1_out(0)), ca.SX.sym("parts1", parts_fn.size1_out(0))
     g0, g1 = unpack_parts(pv0, P_, M_), unpack_parts(pv1, P_, M_)
-    pair_fns = []
+    pair_fns = []  # (function, row kinds, indices, second indices) per clearance item
     for it, (_, na) in zip(items, aux):
         g, kinds_i, idx_i, idx2_i, add = collector()
         n_s = ca.SX.sym("n", na)
@@ -285,33 +291,74 @@ def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, 
             idx2 += ii2
     # the whole program in SX: each step's expressions inlined (see the module docstring;
     # an MX ``step.map(S)`` builds in 0.3 s instead of 1.5-2 s but IPOPT then needs 3 s
-    # instead of 2 s on mopick_test, its Hessian evaluations being five times slower)
+    # instead of 2 s on mopick_test, its Hessian evaluations being five times slower; MX
+    # with the assembled derivatives of :mod:`.derivatives` builds no faster and evaluates
+    # 3x slower than SX)
     w = ca.SX.sym("w", S * layout.size)
     par = ca.SX.sym("par", n_param)
     x0 = par[0:nx]
     Wm = ca.reshape(w, layout.size, S)
     Rm = ca.reshape(par[nx + 3:], 3 * q, S)
     Xp = ca.horzcat(x0, Wm[x_o:x_o + nx, 0:S - 1]) if S > 1 else x0
-    gs, f = [], 0
-    pv_prev = parts_fn(x0)
-    for k in range(S):
-        gk, fk = common(Xp[:, k], Wm[:, k], Rm[:, k], par[nx], par[nx + 1], par[nx + 2])
-        pv = parts_fn(Wm[x_o:x_o + nx, k])
-        gs.append(gk)
-        for i in np.where(masks[k])[0]:
-            ao, na = aux[i]
-            gs.append(pair_fns[i][0](pv_prev, pv, Wm[ao:ao + na, k]))
-        pv_prev = pv
-        f = f + fk
-    G = ca.vertcat(*gs)
+    opts = dict(ipopt)
+    if assembled:
+        f, G, derivatives = _assembled(common, parts_fn, pair_fns, aux, masks, layout, Xp, Wm, Rm, par, w, q)
+        opts.update(derivatives)
+    else:
+        gs, f = [], 0
+        pv_prev = parts_fn(x0)
+        for k in range(S):
+            gk, fk = common(Xp[:, k], Wm[:, k], Rm[:, k], par[nx], par[nx + 1], par[nx + 2])
+            pv = parts_fn(Wm[x_o:x_o + nx, k])
+            gs.append(gk)
+            for i in np.where(masks[k])[0]:
+                ao, na = aux[i]
+                gs.append(pair_fns[i][0](pv_prev, pv, Wm[ao:ao + na, k]))
+            pv_prev = pv
+            f = f + fk
+        G = ca.vertcat(*gs)
     nlp = {"x": w, "p": par, "f": f, "g": G}
     deadline = Deadline(S * layout.size, G.shape[0], n_param)
-    opts = dict(ipopt)
     opts["iteration_callback"] = deadline
     solver = ca.nlpsol("transcription", "ipopt", nlp, opts)
     return Built(solver, layout, np.array(kinds, dtype=np.int64), np.array(idx, dtype=np.int64),
                  np.array(idx2, dtype=np.int64), rows, pairs, items, steps, q, n_param,
                  time.perf_counter() - t0, yaw, deadline, None if active is None else masks.copy())
+
+
+def _assembled(common, parts_fn, pair_fns, aux, masks, layout: Layout, Xp, Wm, Rm, par, w, q: int):
+    """(f, g, nlpsol derivative options) of the program: per decided step k, the step's
+    rows (inputs: the previous state, the step's block) and each active clearance pair's
+    rows (inputs: the previous and this state, the pair's directions), each part
+    differentiated once (:mod:`.derivatives`)."""
+    import casadi as ca
+
+    from planner.planning.transcription import derivatives as dv
+
+    nx, size = layout.nx, layout.size
+    u = ca.SX.sym("u", nx + size)
+    qs = ca.SX.sym("q", 3 * q + 3)
+    step = dv.part(ca.Function("step", [u, qs], common(u[:nx], u[nx:], qs[:3 * q], qs[3 * q], qs[3 * q + 1],
+                                                      qs[3 * q + 2])))
+    pairs = {}
+    uses = []
+    none = -np.ones(nx, dtype=np.int64)
+    for k in range(masks.shape[0]):
+        prev = none if k == 0 else (k - 1) * size + layout.x + np.arange(nx)
+        here = k * size
+        uses.append(dv.Use(step, ca.vertcat(Xp[:, k], Wm[:, k]), np.r_[prev, here + np.arange(size)],
+                           ca.vertcat(Rm[:, k], par[nx:nx + 3])))
+        for i in np.where(masks[k])[0]:
+            ao, na = aux[i]
+            if i not in pairs:
+                up = ca.SX.sym("u", 2 * nx + na)
+                fn = pair_fns[i][0]
+                pairs[i] = dv.part(ca.Function("pair", [up, ca.SX.sym("q", 0)],
+                                               [fn(parts_fn(up[:nx]), parts_fn(up[nx:2 * nx]), up[2 * nx:]), 0]))
+            uses.append(dv.Use(pairs[i], ca.vertcat(Xp[:, k], Wm[layout.x:layout.x + nx, k], Wm[ao:ao + na, k]),
+                               np.r_[prev, here + layout.x + np.arange(nx), here + ao + np.arange(na)],
+                               ca.SX(0, 1)))
+    return dv.assemble(uses, w, par)
 
 
 def safety_rows(built: Built) -> np.ndarray:
