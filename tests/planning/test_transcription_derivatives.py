@@ -31,6 +31,8 @@ def _random_part(rng: np.random.Generator, n_u: int, n_q: int, n_g: int) -> dv.P
             e = e + q[int(rng.integers(0, n_q))] * u[j] ** 2
         rows.append(e)
     f = sum(float(rng.normal()) * u[k] ** 2 * u[(k + 1) % n_u] for k in range(n_u))
+    if rng.random() < 0.3:
+        f = 0  # a part with rows only (as the clearance pairs)
     return dv.part(ca.Function("toy", [u, q], [ca.vertcat(*rows), f]))
 
 
@@ -44,12 +46,10 @@ def test_assembled_equals_casadi_on_random_programs(seed, n_w, n_uses):
     uses = []
     for _ in range(n_uses):
         P = parts[int(rng.integers(0, 2))]
-        n_u, n_q = P.fn.size1_in(0), P.fn.size1_in(1)
-        index = rng.permutation(n_w)[:n_u]
-        index = np.where(rng.random(n_u) < 0.25, -1, index)  # -1: an entry given by the parameters
-        u = ca.vertcat(*[w[int(i)] if i >= 0 else par[int(rng.integers(0, 3))] * 2.0 for i in index])
-        q = ca.vertcat(*[par[int(rng.integers(0, 3))] for _ in range(n_q)]) if n_q else ca.SX(0, 1)
-        uses.append(dv.Use(P, u, index, q))
+        n_u, n_q = P.rows.size1_in(0), P.rows.size1_in(1)
+        at = rng.permutation(n_w)[:n_u]  # places in [w; par]: decision variables distinct,
+        at = np.where(rng.random(n_u) < 0.25, n_w + rng.integers(0, 3, size=n_u), at)  # or parameters
+        uses.append(dv.Use(P, at, n_w + rng.integers(0, 3, size=n_q)))
     f, G, opts = dv.assemble(uses, w, par)
     # CasADi's own derivatives of the same assembled program
     lam_f, lam_g = ca.SX.sym("s"), ca.SX.sym("l", G.shape[0])

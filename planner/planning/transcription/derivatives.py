@@ -14,9 +14,9 @@ same SX virtual machine.
 
 A *part* is an SX function ``(u, q) -> (g, f)``: ``u`` (n_u,) the inputs that may be
 decision variables, ``q`` the parameters, ``g`` (n_g,) rows and ``f`` a scalar objective
-term. A *use* (:class:`Use`) gives the part's ``u`` as an expression and, per entry of
-``u``, its index in the decision vector ``w`` or -1 where the entry depends on the
-parameters only (no derivative is taken with respect to it).
+term. A *use* (:class:`Use`) says where in ``[w; par]`` (the decision vector, then the
+parameters) each entry of the part's ``u`` and ``q`` is taken from; derivatives are taken
+with respect to the entries of ``u`` taken from ``w``.
 """
 
 from __future__ import annotations
@@ -28,17 +28,20 @@ import numpy as np
 
 @dataclass(frozen=True)
 class Part:
-    """A function ``fn(u, q) -> (g, f)`` and its derivative functions (see
-    :func:`part`)."""
+    """A function ``fn(u, q) -> (g, f)`` split into its rows and its objective term, and
+    its derivative functions (see :func:`part`)."""
 
-    fn: object
+    rows: object  # (u, q) -> g, (n_g,)
+    cost: object | None  # (u, q) -> f, scalar (None: f is 0)
     jac: object  # (u, q) -> dg/du, (n_g, n_u) sparse
-    grad: object  # (u, q) -> df/du, (n_u,) sparse
+    grad: object | None  # (u, q) -> df/du, (n_u,) sparse (None: f is 0)
     hess: object  # (u, q, sigma, lam) -> triu(d2(sigma f + lam.g)/du2), (n_u, n_u) sparse
 
 
 def part(fn) -> Part:
-    """Differentiate the SX function ``fn(u, q) -> (g, f)`` once."""
+    """Differentiate the SX function ``fn(u, q) -> (g, f)`` once. The part and its
+    derivatives are never inlined: a program calls them (CasADi call nodes), so building it
+    costs a node per use, not a copy of the part's expressions."""
     import casadi as ca
 
     u = ca.SX.sym("u", fn.size1_in(0))
@@ -47,21 +50,24 @@ def part(fn) -> Part:
     sigma = ca.SX.sym("sigma")
     lam = ca.SX.sym("lam", g.shape[0])
     hess = ca.triu(ca.hessian(sigma * f + ca.dot(lam, g), u)[0])
-    return Part(fn, ca.Function("part_jac", [u, q], [ca.jacobian(g, u)]),
-                ca.Function("part_grad", [u, q], [ca.gradient(f, u)]),
-                ca.Function("part_hess", [u, q, sigma, lam], [hess]))
+    opts = {"never_inline": True}
+    costly = not ca.SX(f).is_zero()
+    return Part(ca.Function("part_rows", [u, q], [g], opts),
+                ca.Function("part_cost", [u, q], [f], opts) if costly else None,
+                ca.Function("part_jac", [u, q], [ca.jacobian(g, u)], opts),
+                ca.Function("part_grad", [u, q], [ca.gradient(f, u)], opts) if costly else None,
+                ca.Function("part_hess", [u, q, sigma, lam], [hess], opts))
 
 
 @dataclass(frozen=True)
 class Use:
-    """One use of a part: ``u`` (n_u,) SX input, ``index`` (n_u,) int its entries' places in
-    the decision vector (-1: a parameter expression; the others distinct), ``q`` the
-    parameter input."""
+    """One use of a part: ``u`` (n_u,) and ``q`` (n_q,) int, where the part's inputs are
+    taken from ``[w; par]`` (the decision vector, then the parameters; the ``u`` entries
+    taken from ``w`` distinct)."""
 
     part: Part
-    u: object
-    index: np.ndarray
-    q: object
+    u: np.ndarray
+    q: np.ndarray
 
 
 def _scatter(nz, rows: np.ndarray, cols: np.ndarray, shape: tuple[int, int]):
@@ -89,39 +95,45 @@ def assemble(uses: list[Use], w, par):
     import casadi as ca
 
     n_w = w.shape[0]
-    n_rows = np.array([u.part.fn.size1_out(0) for u in uses], dtype=np.int64)
+    n_rows = np.array([u.part.rows.size1_out(0) for u in uses], dtype=np.int64)
     row0 = np.r_[0, np.cumsum(n_rows)[:-1]]
     n_g = int(n_rows.sum())
     sigma = type(w).sym("lam_f")
     lam = type(w).sym("lam_g", n_g)
     groups: dict[int, list[int]] = {}
+    ext = ca.vertcat(w, par)
     for j, use in enumerate(uses):
-        var = np.asarray(use.index)[np.asarray(use.index) >= 0]
+        var = np.asarray(use.u)[np.asarray(use.u) < n_w]
         if len(np.unique(var)) < len(var):  # the Hessian's off-diagonal entries would need doubling
             raise ValueError(f"use {j}: an input's decision variables must be distinct, got {var.tolist()}")
         groups.setdefault(id(use.part), []).append(j)
-    f = 0
+    f = type(w)(1, 1)  # a structural zero
     g_parts, g_at = [], np.empty(n_g, dtype=np.int64)  # g_at: row -> place in the stacked parts
     nz = {"grad": [], "jac": [], "hess": []}
     at = {"grad": [], "jac": [], "hess": []}
     placed = 0
     for members in groups.values():
         P = uses[members[0]].part
-        n, ng = len(members), P.fn.size1_out(0)
-        U = ca.horzcat(*[uses[j].u for j in members])
-        Q = ca.horzcat(*[uses[j].q for j in members])
-        index = np.stack([np.asarray(uses[j].index, dtype=np.int64) for j in members], axis=1)  # (n_u, n)
+        n, ng = len(members), P.rows.size1_out(0)
+        u_at = np.stack([np.asarray(uses[j].u, dtype=np.int64) for j in members], axis=1)  # (n_u, n)
+        q_at = np.stack([np.asarray(uses[j].q, dtype=np.int64) for j in members], axis=1)
+        U = ca.reshape(ext[u_at.T.reshape(-1).tolist()], u_at.shape[0], n)
+        Q = ca.reshape(ext[q_at.T.reshape(-1).tolist()], q_at.shape[0], n) if q_at.size else type(w)(0, n)
+        index = np.where(u_at < n_w, u_at, -1)  # the decision variable of each input, -1 none
         rows = row0[members][None, :] + np.arange(ng)[:, None]  # (n_g, n) program rows
-        g, fu = P.fn.map(n)(U, Q)
-        f = f + ca.sum2(fu)
+        g = P.rows.map(n)(U, Q)
+        if P.cost is not None:
+            f = f + ca.sum2(P.cost.map(n)(U, Q))
         g_parts.append(ca.vec(g))
         g_at[rows.T.reshape(-1)] = placed + np.arange(n * ng)
         placed += n * ng
         lam_u = ca.reshape(lam[rows.T.reshape(-1).tolist()], ng, n)
         for name, out, rmap, cmap in (
-                ("grad", P.grad.map(n)(U, Q), index, None),
+                ("grad", None if P.grad is None else P.grad.map(n)(U, Q), index, None),
                 ("jac", P.jac.map(n)(U, Q), rows, index),
                 ("hess", P.hess.map(n)(U, Q, ca.repmat(sigma, 1, n), lam_u), index, index)):
+            if out is None:
+                continue
             sp = getattr(P, name).sparsity_out(0)
             r, c = (np.asarray(a, dtype=np.int64) for a in sp.get_triplet())
             pr = rmap[r]  # (k, n): each nonzero's program row per use
@@ -135,6 +147,9 @@ def assemble(uses: list[Use], w, par):
     G = ca.vertcat(*g_parts)[g_at.tolist()]
     mats = {}
     for name, shape in (("grad", (n_w, 1)), ("jac", (n_g, n_w)), ("hess", (n_w, n_w))):
+        if not at[name]:  # no part has an objective term
+            mats[name] = type(w)(*shape)
+            continue
         pr = np.concatenate([a for a, _ in at[name]])
         pc = np.concatenate([b for _, b in at[name]])
         mats[name] = _scatter(ca.vertcat(*nz[name]), pr, pc, shape)

@@ -289,11 +289,12 @@ def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, 
             kinds += kk
             idx += ii
             idx2 += ii2
-    # the whole program in SX: each step's expressions inlined (see the module docstring;
-    # an MX ``step.map(S)`` builds in 0.3 s instead of 1.5-2 s but IPOPT then needs 3 s
-    # instead of 2 s on mopick_test, its Hessian evaluations being five times slower; MX
-    # with the assembled derivatives of :mod:`.derivatives` builds no faster and evaluates
-    # 3x slower than SX)
+    # the whole program in SX (see the module docstring): the parts called at every step
+    # with their assembled derivatives (:mod:`.derivatives`), or, with ``assembled`` False,
+    # each step's expressions inlined and differentiated by nlpsol. An MX program
+    # (``step.map(S)`` and nlpsol's derivatives) built in 0.3 s instead of 1.5-2 s but IPOPT
+    # then needed 3 s instead of 2 s on mopick_test, its Hessian evaluations being five
+    # times slower; MX with the assembled derivatives evaluated 3x slower than SX.
     w = ca.SX.sym("w", S * layout.size)
     par = ca.SX.sym("par", n_param)
     x0 = par[0:nx]
@@ -302,7 +303,7 @@ def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, 
     Xp = ca.horzcat(x0, Wm[x_o:x_o + nx, 0:S - 1]) if S > 1 else x0
     opts = dict(ipopt)
     if assembled:
-        f, G, derivatives = _assembled(common, parts_fn, pair_fns, aux, masks, layout, Xp, Wm, Rm, par, w, q)
+        f, G, derivatives = _assembled(common, parts_fn, pair_fns, aux, masks, layout, par, w, q)
         opts.update(derivatives)
     else:
         gs, f = [], 0
@@ -326,7 +327,7 @@ def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, 
                  time.perf_counter() - t0, yaw, deadline, None if active is None else masks.copy())
 
 
-def _assembled(common, parts_fn, pair_fns, aux, masks, layout: Layout, Xp, Wm, Rm, par, w, q: int):
+def _assembled(common, parts_fn, pair_fns, aux, masks, layout: Layout, par, w, q: int):
     """(f, g, nlpsol derivative options) of the program: per decided step k, the step's
     rows (inputs: the previous state, the step's block) and each active clearance pair's
     rows (inputs: the previous and this state, the pair's directions), each part
@@ -342,12 +343,14 @@ def _assembled(common, parts_fn, pair_fns, aux, masks, layout: Layout, Xp, Wm, R
                                                       qs[3 * q + 2])))
     pairs = {}
     uses = []
-    none = -np.ones(nx, dtype=np.int64)
+    n_w = w.shape[0]
+    no_q = np.zeros(0, dtype=np.int64)
     for k in range(masks.shape[0]):
-        prev = none if k == 0 else (k - 1) * size + layout.x + np.arange(nx)
+        # inputs as places in [w; par]: the start x0 = par[0:nx], then step k's rws and dt, k3, k4
+        prev = n_w + np.arange(nx) if k == 0 else (k - 1) * size + layout.x + np.arange(nx)
         here = k * size
-        uses.append(dv.Use(step, ca.vertcat(Xp[:, k], Wm[:, k]), np.r_[prev, here + np.arange(size)],
-                           ca.vertcat(Rm[:, k], par[nx:nx + 3])))
+        uses.append(dv.Use(step, np.r_[prev, here + np.arange(size)],
+                           n_w + np.r_[nx + 3 + k * 3 * q + np.arange(3 * q), nx + np.arange(3)]))
         for i in np.where(masks[k])[0]:
             ao, na = aux[i]
             if i not in pairs:
@@ -355,9 +358,7 @@ def _assembled(common, parts_fn, pair_fns, aux, masks, layout: Layout, Xp, Wm, R
                 fn = pair_fns[i][0]
                 pairs[i] = dv.part(ca.Function("pair", [up, ca.SX.sym("q", 0)],
                                                [fn(parts_fn(up[:nx]), parts_fn(up[nx:2 * nx]), up[2 * nx:]), 0]))
-            uses.append(dv.Use(pairs[i], ca.vertcat(Xp[:, k], Wm[layout.x:layout.x + nx, k], Wm[ao:ao + na, k]),
-                               np.r_[prev, here + layout.x + np.arange(nx), here + ao + np.arange(na)],
-                               ca.SX(0, 1)))
+            uses.append(dv.Use(pairs[i], np.r_[prev, here + layout.x + np.arange(nx), here + ao + np.arange(na)], no_q))
     return dv.assemble(uses, w, par)
 
 
