@@ -12,12 +12,18 @@ smallest one in the same run; a table and log-log figures in OUT (default result
   set on every call) for robots with 4 to 8 bases on a circle: ``point3`` (one cable per base,
   MoPICK's bases) and ``spatial6`` (two cables per base to a box platform).
 
+* ``floor``: RRTConnect planning time (one payload-free segment, ``--seeds`` seeds, each
+  with ``--floor-time`` seconds) on square warehouses of 10 to 100 m a side
+  (:func:`square_warehouse`: rows of shelf units with 2.4 m aisles, cross aisles at both
+  ends), from the first aisle's west end to the last aisle's east end; median time of the
+  solved runs and the share solved, each path re-checked by the validity checker.
+
 Transcription solve time against its step count is measured by
-``scripts/bench_transcription_steps.py``; RRTConnect time against the floor size is not
-measured here yet.
+``scripts/bench_transcription_steps.py``.
 
 Usage: python scripts/bench_scaling.py [--out results/scaling] [--obstacles 10,100,1000,10000]
-       [--bases 4,5,6,7,8] [--edges 2000]
+       [--bases 4,5,6,7,8] [--edges 2000] [--floors 10,20,40,70,100] [--seeds 3]
+       [--floor-time 60]
 """
 
 from __future__ import annotations
@@ -77,18 +83,75 @@ def obstacle_scaling(counts: list[int], edges: int) -> list[dict]:
 
     from planner.scenario import load_scenario
 
+    from planner.planning.state_space import StateSpaceMap
+
     base = load_scenario("mopick_test")
     rows = []
+    extent0 = StateSpaceMap(base).space.getMaximumExtent()
     for n in [0] + counts:
         sc = with_shelves(base, n)
         t0 = time.perf_counter()
-        r = edge_check_rate(sc, edges=edges)
+        # the same spacing in metres as the smallest case (OMPL's resolution is a fraction of the extent)
+        r = edge_check_rate(sc, edges=edges, resolution=0.005 * extent0 / StateSpaceMap(sc).space.getMaximumExtent())
         rows.append({"extra_obstacles": n, "obstacles": len(sc.obstacles), "floor_m": (sc.floor[1] - sc.floor[0]).tolist(),
                      "checks_per_second": r["full"]["checks_per_second"],
                      "trivial_checks_per_second": r["trivial"]["checks_per_second"],
                      "valid_edges": r["full"]["valid_edges"], "seconds": time.perf_counter() - t0})
         print(f"[obstacles] {len(sc.obstacles):6d} obstacles: {rows[-1]['checks_per_second']:10.0f} checks/s "
               f"(trivial checker {rows[-1]['trivial_checks_per_second']:.0f}/s)", flush=True)
+    return rows
+
+
+def square_warehouse(side: float):
+    """A square warehouse ``side`` m a side for MoPICK (the shipped warehouse's shelf units,
+    2.2 x 0.8 x 2 m, 2.6 m apart along rows 3.2 m apart: 2.4 m aisles; 3.5 m cross aisles at
+    both ends), with mopick_test's robot parked at the first aisle's west end and one
+    payload-free way-point at the last aisle's east end."""
+    from planner.model.config import Configuration
+    from planner.scenario import load_scenario
+    from planner.scenario.model import Box, Waypoint
+
+    base = load_scenario("warehouse")
+    cross = 3.5
+    rows_y = np.arange(0.4, side - 0.4 + 1e-9, 3.2)
+    xs = np.arange(cross + 1.1, side - cross - 1.1 + 1e-9, 2.6)
+    shelves = tuple(Box(f"shelf-{i}-{j}", np.array([x, y, 1.0]), np.array([2.2, 0.8, 2.0]))
+                    for i, y in enumerate(rows_y) for j, x in enumerate(xs))
+    aisles = (rows_y[:-1] + rows_y[1:]) / 2
+    y0, y1 = float(aisles[0]), float(aisles[-1])
+    offs = np.array([[0.8, 0.8], [-0.8, 0.8], [-0.8, -0.8], [0.8, -0.8]])
+    c0 = np.array([cross / 2, y0])
+    bases = np.c_[c0 + offs, np.zeros(4)]
+    start = Configuration(np.array([c0[0], c0[1], 0.5]), bases)
+    goal = Waypoint(np.array([side - cross / 2, y1, 0.5]), payload=0.0, action=None)
+    return dataclasses.replace(base, name=f"square-{side:g}m", obstacles=shelves, start=start, waypoints=(goal,),
+                               floor=np.array([[0.0, 0.0], [side, side]]), transcription=None)
+
+
+def floor_scaling(sides: list[float], seeds: int, time_limit: float) -> list[dict]:
+    """RRTConnect on :func:`square_warehouse` of each side, ``seeds`` seeds each."""
+    from planner.planning.multi_segment import plan_scenario
+    from planner.planning.path_check import PathChecker
+
+    rows = []
+    for side in sides:
+        sc = square_warehouse(side)
+        times, solved, failures = [], 0, []
+        for seed in range(1, seeds + 1):
+            t0 = time.perf_counter()
+            path = plan_scenario(sc, "RRTConnect", time_limit, seed)
+            dt = time.perf_counter() - t0
+            why = path.reason if path.status != "exact" else PathChecker(sc).first_failure(path)
+            ok = not why
+            if ok:
+                solved += 1
+                times.append(dt)
+            else:
+                failures.append(why)
+            print(f"[floor] {side:5.0f} m, seed {seed}: {'solved' if ok else 'not solved'} in {dt:.1f} s", flush=True)
+        rows.append({"side_m": side, "obstacles": len(sc.obstacles), "seeds": seeds, "time_limit": time_limit,
+                     "solved": solved, "median_time": statistics.median(times) if times else None,
+                     "times": times, "failures": failures[:3]})
     return rows
 
 
@@ -170,6 +233,9 @@ def main(argv=None) -> int:
     ap.add_argument("--obstacles", default="10,100,1000,10000")
     ap.add_argument("--bases", default="4,5,6,7,8")
     ap.add_argument("--edges", type=int, default=2000)
+    ap.add_argument("--floors", default="10,20,40,70,100")
+    ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--floor-time", type=float, default=60.0)
     args = ap.parse_args(argv)
     from planner.atomic import write_text_atomic
     from planner.viz import pyplot
@@ -179,16 +245,20 @@ def main(argv=None) -> int:
     load0 = os.getloadavg()
     obs = obstacle_scaling([int(v) for v in args.obstacles.split(",") if v], args.edges)
     bas = base_scaling([int(v) for v in args.bases.split(",") if v])
+    flo = floor_scaling([float(v) for v in args.floors.split(",") if v], args.seeds, args.floor_time)
     load1 = os.getloadavg()
     ref = obs[0]["checks_per_second"]
     with_extra = [r for r in obs if r["extra_obstacles"] > 0]
     e_obs = exponent([r["obstacles"] for r in with_extra], [r["checks_per_second"] for r in with_extra])
     e_b = {m: exponent([r["bases"] for r in bas if r["model"] == m], [1.0 / r["batch_per_second"] for r in bas
                                                                       if r["model"] == m]) for m in ("point3", "spatial6")}
+    solved_floors = [r for r in flo if r["median_time"] is not None]
+    e_f = exponent([r["side_m"] for r in solved_floors], [r["median_time"] for r in solved_floors])
     doc = {"command": "python scripts/bench_scaling.py " + " ".join(argv if argv is not None else sys.argv[1:]),
-           "load_average": [load0, load1], "obstacles": obs, "bases": bas,
+           "load_average": [load0, load1], "obstacles": obs, "bases": bas, "floors": flo,
            "exponents": {"checks_per_second_vs_obstacles": e_obs,
-                         **{f"seconds_per_margin_vs_bases_{m}": v for m, v in e_b.items()}}}
+                         **{f"seconds_per_margin_vs_bases_{m}": v for m, v in e_b.items()},
+                         "rrtconnect_seconds_vs_floor_side": e_f}}
     write_text_atomic(out / "scaling.json", json.dumps(doc, indent=1))
     lines = ["# Scaling", "", f"Command: `{doc['command']}`; load average {load0[0]:.1f} at the start, "
              f"{load1[0]:.1f} at the end (2-core machine).", "",
@@ -206,10 +276,18 @@ def main(argv=None) -> int:
         lines.append(f"| {r['model']} | {r['bases']} | {r['cables']} | {r['batch_per_second']:.0f} | "
                      f"{r['single_us']:.1f} | {r['feasible_share']:.2f} |")
     lines += ["", "Fitted exponents of the time per batched margin against the base count: " +
-              ", ".join(f"{m} {v:+.2f}" for m, v in e_b.items()), ""]
+              ", ".join(f"{m} {v:+.2f}" for m, v in e_b.items()), "",
+              "## RRTConnect against the floor size (square warehouse, one payload-free segment)", "",
+              "| side [m] | shelf units | solved | median time of the solved [s] | budget [s] | first failure |",
+              "|---:|---:|---:|---:|---:|---|"]
+    for r in flo:
+        med = "-" if r["median_time"] is None else f"{r['median_time']:.1f}"
+        lines.append(f"| {r['side_m']:g} | {r['obstacles']} | {r['solved']}/{r['seeds']} | {med} | {r['time_limit']:g} | "
+                     f"{(r['failures'][0][:120] if r['failures'] else '-')} |")
+    lines += ["", f"Fitted exponent of the median planning time against the side (solved sizes): {e_f:+.2f}", ""]
     write_text_atomic(out / "scaling.md", "\n".join(lines))
     plt = pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4), layout="constrained")
     ax = axes[0]
     ax.loglog([r["obstacles"] for r in obs], [r["checks_per_second"] for r in obs], "o-", label="full validity check")
     ax.loglog([r["obstacles"] for r in obs], [r["trivial_checks_per_second"] for r in obs], "s--",
@@ -230,6 +308,19 @@ def main(argv=None) -> int:
     ax.set_xlabel("bases (point3: 1 cable each; spatial6: 2 each)")
     ax.set_ylabel("time per capacity margin [us]")
     ax.set_title("Capacity margin vs bases")
+    ax.legend(fontsize=8)
+    ax = axes[2]
+    ax.loglog([r["side_m"] for r in solved_floors], [r["median_time"] for r in solved_floors], "o-",
+              label="median of the solved runs")
+    for r in flo:
+        ax.annotate(f"{r['solved']}/{r['seeds']}", (r["side_m"], r["median_time"] or r["time_limit"]), fontsize=8,
+                    textcoords="offset points", xytext=(4, 4))
+    ax.axhline(flo[0]["time_limit"] if flo else 60, color="grey", lw=0.8, ls=":", label="budget per run")
+    ax.set_xticks([r["side_m"] for r in flo], [f"{r['side_m']:g}" for r in flo])
+    ax.minorticks_off()
+    ax.set_xlabel("warehouse side [m] (annotated: runs solved)")
+    ax.set_ylabel("RRTConnect planning time [s]")
+    ax.set_title(f"RRTConnect vs floor size (exponent {e_f:+.2f})")
     ax.legend(fontsize=8)
     fig.savefig(out / "scaling.png", dpi=110)
     plt.close(fig)
