@@ -145,6 +145,46 @@ _BY_PLANNER: dict[str, type[PlannerExtras]] = {
     "iterative": IterativeExtras, "transcription": TranscriptionExtras, "hybrid": HybridExtras}
 
 
+@dataclass(frozen=True)
+class SegmentExtras:
+    """What an OMPL planner measured on one segment (``extra["segments"][k]`` in
+    ``path.json``, docs/formats.md): ``solve_time`` [s] in the planner, ``setup_time`` [s]
+    before it, ``layout_search_time`` [s] of the goal layouts (``goal_layouts`` of them),
+    ``state_checks`` (OMPL's validity calls), ``edges_checked``, ``full_checks`` (every
+    configuration the checker evaluated, edge samples included) and ``checks_per_second``,
+    ``graph_states`` / ``graph_motions`` (the planner data's vertices and edges),
+    ``approximate`` (OMPL stopped with an approximate solution only), ``raw_states`` and
+    ``raw_platform_length`` [m] of the path before simplification, ``simplify_time`` [s];
+    None where the segment did not get that far. ``record`` keeps the whole mapping."""
+
+    solve_time: float | None = None
+    setup_time: float | None = None
+    layout_search_time: float | None = None
+    goal_layouts: int | None = None
+    state_checks: int | None = None
+    edges_checked: int | None = None
+    full_checks: int | None = None
+    checks_per_second: float | None = None
+    graph_states: int | None = None
+    graph_motions: int | None = None
+    approximate: bool | None = None
+    raw_states: int | None = None
+    raw_platform_length: float | None = None
+    simplify_time: float | None = None
+    record: dict = field(default_factory=dict, repr=False)
+
+    _FLOATS: ClassVar[tuple[str, ...]] = ("solve_time", "setup_time", "layout_search_time", "checks_per_second",
+                                          "raw_platform_length", "simplify_time")
+    _INTS: ClassVar[tuple[str, ...]] = ("goal_layouts", "state_checks", "edges_checked", "full_checks", "graph_states",
+                                        "graph_motions", "raw_states")
+
+    @classmethod
+    def of(cls, stats: dict) -> "SegmentExtras":
+        approx = stats.get("approximate")
+        return cls(**{k: _float(stats.get(k)) for k in cls._FLOATS}, **{k: _int(stats.get(k)) for k in cls._INTS},
+                   approximate=None if approx is None else bool(approx), record=dict(stats))
+
+
 def extras_class(planner_name: str) -> type[PlannerExtras]:
     """The extras record of the planner called ``planner_name``."""
     if planner_name in _BY_PLANNER:

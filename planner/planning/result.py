@@ -17,7 +17,7 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass, field
 
-from planner.planning.extras import PlannerExtras, extras_of
+from planner.planning.extras import PlannerExtras, SegmentExtras, extras_of
 from planner.planning.failure import Failure
 from planner.planning.path import Path
 
@@ -39,12 +39,12 @@ class Status(str, enum.Enum):
 class SegmentStats:
     """One segment of a segment-by-segment plan: ``segment`` (0-based way-point index),
     ``status``, ``time`` [s] of planning; ``extras`` what the planner measured on it
-    (OMPL: graph states, validity checks, ...)."""
+    (:class:`~planner.planning.extras.SegmentExtras`: graph states, validity checks, ...)."""
 
     segment: int
     status: Status
     time: float
-    extras: dict = field(default_factory=dict)
+    extras: SegmentExtras = field(default_factory=SegmentExtras)
 
 
 @dataclass(frozen=True)
@@ -88,7 +88,8 @@ class PlanResult:
         else:
             status = failure_status(path)
         segments = tuple(SegmentStats(int(s.get("segment", k)), _segment_status(s), float(s.get("time", 0.0)),
-                                      {k2: v for k2, v in s.items() if k2 not in ("segment", "status", "time")})
+                                      SegmentExtras.of({k2: v for k2, v in s.items()
+                                                        if k2 not in ("segment", "status", "time")}))
                          for k, s in enumerate(extra.pop("segments", []) or []))
         return cls(status, path, path.reason, float(path.planning_time), segments, extras_of(path.planner, extra))
 

@@ -78,11 +78,17 @@ def test_ompl_timeout_and_invalid_start_are_reported_as_such(test_scenario):
 
 
 def test_results_carry_their_planners_typed_extras(test_scenario):
-    from planner.planning.extras import HybridExtras, OmplExtras, PlannerExtras, TranscriptionExtras, extras_of
+    from planner.planning.extras import (HybridExtras, OmplExtras, PlannerExtras, SegmentExtras, TranscriptionExtras,
+                                         extras_of)
 
     res = planner.plan(test_scenario, "RRTConnect", seed=1, time_limit=5)
     assert res.ok and isinstance(res.extras, OmplExtras) and res.extras.wall_time > 0
     assert "segments" not in res.extras.record and len(res.segments) == len(test_scenario.waypoints)
+    for seg, written in zip(res.segments, res.path.extra["segments"]):  # typed fields, read from what was written
+        ex = seg.extras
+        assert isinstance(ex, SegmentExtras) and ex.graph_states >= 2 and ex.full_checks >= ex.state_checks > 0
+        assert ex.solve_time == written["solve_time"] and ex.approximate is False and ex.raw_states >= 2
+        assert ex.record["space"] == written["space"]
     tx = extras_of("transcription", {"ipopt_status": "Solve_Succeeded", "iterations": 12, "steps": 47, "dt": 0.5,
                                      "accepted_iterate": None, "new_field": 1})
     assert isinstance(tx, TranscriptionExtras) and (tx.ipopt_status, tx.iterations, tx.steps, tx.dt) == (
