@@ -199,6 +199,26 @@ def test_failures_report_ipopt_status(solved):
     assert p.status == "failed" and "User_Requested_Stop" in p.reason
 
 
+def test_a_build_past_the_deadline_is_abandoned():
+    """A whole-run deadline stops the NLP build between its parts: the run fails with the
+    time limit, names the build, and ends soon after the deadline (not after the build);
+    the abandoned build is not cached."""
+    import time
+
+    from planner.planning.transcription import problem as pb
+
+    sc = load_scenario("mopick_test")
+    pb.clear_cache()
+    t0 = time.perf_counter()
+    p = plan_transcription(sc, deadline=t0 + 0.02, guess="straight")
+    took = time.perf_counter() - t0
+    assert p.status == "failed" and p.failure == "time limit" and p.extra.get("build_interrupted"), (p.reason, took)
+    assert "NLP build" in p.reason and "try more time" in p.reason and p.extra["iterations"] == 0
+    full = plan_transcription(sc, guess="straight")  # the same structure: built now, not taken from the cache
+    assert full.ok and not full.extra["cache_hit"]
+    assert took < 0.02 + 0.5 * full.extra["build_time"], (took, full.extra["build_time"])
+
+
 def test_unsupported_robots_are_refused():
     for name in ("fastkit_shelf", "planar_2base"):
         with pytest.raises(InputError, match="not supported"):

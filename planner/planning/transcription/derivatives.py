@@ -21,6 +21,7 @@ with respect to the entries of ``u`` taken from ``w``.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -86,12 +87,13 @@ def _scatter(nz, rows: np.ndarray, cols: np.ndarray, shape: tuple[int, int]):
     return type(nz)(ca.Sparsity.triplet(shape[0], shape[1], r.tolist(), c.tolist()), nz)
 
 
-def assemble(uses: list[Use], w, par):
+def assemble(uses: list[Use], w, par, tick: Callable[[], None] | None = None):
     """The program of ``uses`` over decision vector ``w`` (n_w,) and parameters ``par``:
     ``(f, g, options)``, ``g`` the uses' rows stacked in the order of ``uses`` and
     ``options`` the ``nlpsol`` entries ``grad_f``, ``jac_g`` and ``hess_lag`` giving its
     exact derivatives. The uses of one part are evaluated together (``Function.map``), so
-    the cost of building grows with the number of parts, not of uses, in Python calls."""
+    the cost of building grows with the number of parts, not of uses, in Python calls.
+    ``tick``, if given, is called before each part (it may raise to abandon the build)."""
     import casadi as ca
 
     n_w = w.shape[0]
@@ -113,6 +115,8 @@ def assemble(uses: list[Use], w, par):
     at = {"grad": [], "jac": [], "hess": []}
     placed = 0
     for members in groups.values():
+        if tick is not None:
+            tick()
         P = uses[members[0]].part
         n, ng = len(members), P.rows.size1_out(0)
         u_at = np.stack([np.asarray(uses[j].u, dtype=np.int64) for j in members], axis=1)  # (n_u, n)

@@ -30,7 +30,7 @@ import numpy as np
 
 from planner.errors import InputError
 from planner.model.config import Configuration
-from planner.planning.failure import ipopt_failure
+from planner.planning.failure import Failure, ipopt_failure
 from planner.planning.options import TranscriptionOptions
 from planner.planning.path import Path, PathState
 from planner.planning.transcription import problem as pb
@@ -281,7 +281,10 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
     active = None if active_distance is None else clr.active_pairs(items, robot, yaw, X0, float(active_distance))
     if active is not None and active.sum() > PRUNE_SHARE * active.size:
         active = None  # little to leave out: the full program (cached across guesses, no re-solves)
-    built, hit = pb.get_built(scenario, st.steps, st.platform_z, q, ipopt_options(st), active)
+    try:
+        built, hit = pb.get_built(scenario, st.steps, st.platform_z, q, ipopt_options(st), active, deadline=deadline)
+    except pb.BuildInterrupted as exc:
+        return _build_interrupted(scenario, seed, t_start, exc, st, init_kind)
     build_time = 0.0 if hit else built.build_time
     w0 = decision_vector(built, scenario, X0, rws, st.dt, st.margin_min)
     lbx, ubx = variable_bounds(built, scenario, st)
@@ -334,7 +337,13 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
                 activations.append({"pairs": int(need.sum()), "steps": sorted({int(k) + 2 for k in np.where(need)[0]})})
                 mu_cols = np.arange(st.steps - 1) * built.layout.size + built.layout.mu
                 floors = lbx[mu_cols].copy()
-                built, hit = pb.get_built(scenario, st.steps, st.platform_z, q, ipopt_options(st), active)
+                try:
+                    rebuilt, hit = pb.get_built(scenario, st.steps, st.platform_z, q, ipopt_options(st), active,
+                                                deadline=end_time)
+                except pb.BuildInterrupted as exc:  # keep the solution at hand
+                    activations[-1].update(status="build interrupted", build_time=exc.seconds)
+                    break
+                built = rebuilt
                 build_time += 0.0 if hit else built.build_time
                 built.deadline.deadline = end_time
                 lbx, ubx = variable_bounds(built, scenario, st)
@@ -403,6 +412,19 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
                 planning_time=total, status="exact" if ok else "failed", reason=reason,
                 objective=OBJECTIVE, states=states, extra=extra,
                 failure="" if ok else ipopt_failure(status).value)
+
+
+def _build_interrupted(scenario: Scenario, seed, t_start: float, exc: "pb.BuildInterrupted", st: Settings,
+                       init_kind: str) -> Path:
+    """The failed path of a run whose NLP build passed the run's deadline."""
+    total = time.perf_counter() - t_start
+    reason = (f"time limit: {exc} (N = {st.steps} steps), before IPOPT could start; try more time, fewer steps "
+              "(a larger transcription.step_length) or an OMPL planner (RRTConnect)")
+    return Path(robot=scenario.robot.name, scenario=scenario.name, planner="transcription", seed=seed,
+                planning_time=total, status="failed", reason=reason, objective=OBJECTIVE, states=[],
+                extra={"ipopt_status": "not started", "iterations": 0, "build_time": exc.seconds, "solve_time": 0.0,
+                       "total_time": total, "steps": st.steps, "initial": init_kind, "build_interrupted": True},
+                failure=Failure.TIME_LIMIT.value)
 
 
 def _row_bounds(built: pb.Built, scenario: Scenario, st: Settings) -> tuple[np.ndarray, np.ndarray]:

@@ -104,6 +104,14 @@ class Built:
 _CACHE: dict = {}
 
 
+class BuildInterrupted(RuntimeError):
+    """The build passed its deadline (``seconds`` into it) and was abandoned."""
+
+    def __init__(self, seconds: float):
+        super().__init__(f"the NLP build passed its deadline after {seconds:.1f} s")
+        self.seconds = seconds
+
+
 def structure_key(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int,
                   ipopt: tuple, active: np.ndarray | None = None) -> tuple:
     return (scenario.robot, tuple(np.round(np.asarray(scenario.start.bases)[:, 2], 12)), int(steps),
@@ -112,15 +120,18 @@ def structure_key(scenario: Scenario, steps: int, z_range: tuple[float, float], 
 
 
 def get_built(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int,
-              ipopt: dict, active: np.ndarray | None = None) -> tuple[Built, bool]:
+              ipopt: dict, active: np.ndarray | None = None, deadline: float | None = None) -> tuple[Built, bool]:
     """The cached build for this structure (built on first use); (built, cache hit).
     ``active`` (S, n_items) bool selects the clearance pairs that get rows at each decided
-    step (None: every pair at every step)."""
+    step (None: every pair at every step). A build still running at ``deadline`` (a
+    ``time.perf_counter()`` value) is abandoned with :class:`BuildInterrupted` (checked
+    between its parts; CasADi's final ``nlpsol`` call, about a tenth of it, runs to its
+    end)."""
     key = structure_key(scenario, steps, z_range, q, tuple(sorted(ipopt.items())), active)
     hit = _CACHE.get(key)
     if hit is not None:
         return hit, True
-    built = build(scenario, steps, z_range, q, ipopt, active)
+    built = build(scenario, steps, z_range, q, ipopt, active, deadline=deadline)
     if len(_CACHE) >= 8:
         _CACHE.pop(next(iter(_CACHE)))
     _CACHE[key] = built
@@ -178,15 +189,21 @@ def unpack_parts(pv, p: int, m: int) -> clr.Parts:
 
 
 def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, ipopt: dict,
-          active: np.ndarray | None = None, assembled: bool = True) -> Built:
+          active: np.ndarray | None = None, assembled: bool = True, deadline: float | None = None) -> Built:
     """Build the NLP and its IPOPT solver (see the module docstring); ``active`` as for
     :func:`get_built` (the separating directions of the pairs left out stay in the layout
     and are fixed by their bounds). ``assembled``: give IPOPT the derivatives assembled
     from each part's (:mod:`.derivatives`, the default) rather than let ``nlpsol``
-    differentiate the whole program (the same values, several times slower to build)."""
+    differentiate the whole program (the same values, several times slower to build).
+    ``deadline`` as for :func:`get_built`."""
     import casadi as ca
 
     t0 = time.perf_counter()
+
+    def tick() -> None:
+        if deadline is not None and time.perf_counter() > deadline:
+            raise BuildInterrupted(time.perf_counter() - t0)
+
     robot = scenario.robot
     P_, M_ = robot.p, robot.m
     nx = 3 + 2 * P_
@@ -265,6 +282,7 @@ def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, 
     g0, g1 = unpack_parts(pv0, P_, M_), unpack_parts(pv1, P_, M_)
     pair_fns = []  # (function, row kinds, indices, second indices) per clearance item
     for it, (_, na) in zip(items, aux):
+        tick()
         g, kinds_i, idx_i, idx2_i, add = collector()
         n_s = ca.SX.sym("n", na)
         sep, unit = clr.rows(it, g0, g1, n_s)
@@ -303,7 +321,7 @@ def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, 
     Xp = ca.horzcat(x0, Wm[x_o:x_o + nx, 0:S - 1]) if S > 1 else x0
     opts = dict(ipopt)
     if assembled:
-        f, G, derivatives = _assembled(common, parts_fn, pair_fns, aux, masks, layout, par, w, q)
+        f, G, derivatives = _assembled(common, parts_fn, pair_fns, aux, masks, layout, par, w, q, tick)
         opts.update(derivatives)
     else:
         gs, f = [], 0
@@ -327,7 +345,7 @@ def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, 
                  time.perf_counter() - t0, yaw, deadline, None if active is None else masks.copy())
 
 
-def _assembled(common, parts_fn, pair_fns, aux, masks, layout: Layout, par, w, q: int):
+def _assembled(common, parts_fn, pair_fns, aux, masks, layout: Layout, par, w, q: int, tick=None):
     """(f, g, nlpsol derivative options) of the program: per decided step k, the step's
     rows (inputs: the previous state, the step's block) and each active clearance pair's
     rows (inputs: the previous and this state, the pair's directions), each part
@@ -359,7 +377,7 @@ def _assembled(common, parts_fn, pair_fns, aux, masks, layout: Layout, par, w, q
                 pairs[i] = dv.part(ca.Function("pair", [up, ca.SX.sym("q", 0)],
                                                [fn(parts_fn(up[:nx]), parts_fn(up[nx:2 * nx]), up[2 * nx:]), 0]))
             uses.append(dv.Use(pairs[i], np.r_[prev, here + layout.x + np.arange(nx), here + ao + np.arange(na)], no_q))
-    return dv.assemble(uses, w, par)
+    return dv.assemble(uses, w, par, tick)
 
 
 def safety_rows(built: Built) -> np.ndarray:
