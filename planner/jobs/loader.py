@@ -12,7 +12,7 @@ from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError, fiel
 from planner.errors import InputError
 from planner.model.loader import Finite, first_error, load_robot, read_toml, shipped_file
 from planner.model.robot import frozen_array
-from planner.jobs.model import Job, PlannerSettings, Task, TimingSettings
+from planner.jobs.model import Job, Order, PlannerSettings, SequencingSettings, Task, TimingSettings
 from planner.scenario import load_scenario
 from planner.shipped import JOBS_DIR, display_path
 from planner.timing.rates import MAX_DURATION, MAX_RATE, MIN_RATE
@@ -37,11 +37,33 @@ class TaskSpec(_Spec):
     payload: NonNegative | None = None
 
 
+class OrderSpec(_Spec):
+    part: Annotated[str, Field(min_length=1)]
+    mass: Positive
+    pick: Annotated[str, Field(min_length=1)]
+    place: Annotated[str, Field(min_length=1)]
+    priority: NonNegative = 0.0
+    deadline: Positive | None = None
+
+
+class SequencingSpec(_Spec):
+    optimize: Annotated[bool, Strict()] = True
+    max_parts: Annotated[int, Strict(), Field(ge=1, le=10)] = 1
+    max_payload: Positive | None = None
+    budget: Annotated[Finite, Field(gt=0, le=600)] = 5.0
+
+
+class FallbackSpec(_Spec):
+    name: str
+    time: Positive | None = None
+
+
 class PlannerSpec(_Spec):
     name: str = "RRTConnect"
     time: Positive | None = None
     seed: Annotated[int, Strict(), Field(ge=0)] = 1
     objective: Literal["length", "margin", "both"] = "length"
+    fallbacks: list[FallbackSpec] = []
 
 
 class TimingSpec(_Spec):
@@ -61,7 +83,9 @@ class JobSpec(_Spec):
     scenario: Annotated[str, Field(min_length=1)]
     robot: str | None = None
     stations: list[StationSpec] = []
-    tasks: Annotated[list[TaskSpec], Field(min_length=1)]
+    tasks: list[TaskSpec] = []
+    orders: list[OrderSpec] = []
+    sequencing: SequencingSpec = SequencingSpec()
     planner: PlannerSpec = PlannerSpec()
     timing: TimingSpec = TimingSpec()
     export: ExportSpec = ExportSpec()
@@ -91,10 +115,14 @@ def job_from_dict(raw: dict, source: str = "<memory>", base_dir: Path | None = N
         raise InputError(source, fld, msg) from None
     from planner.planning.multi_segment import check_planner_name
 
-    try:
-        check_planner_name(spec.planner.name)
-    except InputError as exc:
-        raise InputError(source, "planner.name", exc.problem) from None
+    if not spec.tasks and not spec.orders:
+        raise InputError(source, "tasks", "give at least one task ([[tasks]]) or order ([[orders]])")
+    for where, name in [("planner.name", spec.planner.name),
+                        *((f"planner.fallbacks[{k}].name", f.name) for k, f in enumerate(spec.planner.fallbacks))]:
+        try:
+            check_planner_name(name)
+        except InputError as exc:
+            raise InputError(source, where, exc.problem) from None
     try:
         scenario = load_scenario(_resolve(spec.scenario, base_dir))
     except InputError as exc:
@@ -139,11 +167,40 @@ def job_from_dict(raw: dict, source: str = "<memory>", base_dir: Path | None = N
         if t.kind != "pick" and t.payload is not None:
             raise InputError(source, f"{where}.payload", f"only a pick takes a payload (this task is a {t.kind})")
         tasks.append(Task(k, t.kind, target, t.station, float(t.payload or 0.0)))
+    orders = []
+    parts: dict[str, int] = {}
+    for k, o in enumerate(spec.orders):
+        where = f"orders[{k}]"
+        for fld in ("pick", "place"):
+            name = getattr(o, fld)
+            if name not in stations:
+                known = ", ".join(stations) or "none defined"
+                raise InputError(source, f"{where}.{fld}", f"order of {o.part!r}: unknown station {name!r} "
+                                 f"(stations: {known})")
+        if o.pick == o.place:
+            raise InputError(source, f"{where}.place", f"order of {o.part!r}: picked and placed at {o.pick!r}")
+        if o.part in parts:
+            raise InputError(source, f"{where}.part", f"part {o.part!r} is already moved by orders[{parts[o.part]}]")
+        parts[o.part] = k
+        orders.append(Order(k, o.part, float(o.mass), o.pick, o.place, float(o.priority),
+                            None if o.deadline is None else float(o.deadline)))
+    q = spec.sequencing
+    if q.max_parts > 1 and q.max_payload is None:
+        raise InputError(source, "sequencing.max_payload", f"carrying up to {q.max_parts} parts needs the mass [kg] "
+                         "the robot may carry at once (every station is checked to hold it)")
+    if q.max_payload is not None:
+        for o in orders:
+            if o.mass > q.max_payload:
+                raise InputError(source, f"orders[{o.index}].mass", f"order of {o.part!r}: {o.mass:g} kg is more "
+                                 f"than sequencing.max_payload {q.max_payload:g} kg")
     p, tm = spec.planner, spec.timing
+    fallbacks = tuple((f.name, None if f.time is None else float(f.time)) for f in p.fallbacks)
     return Job(spec.name, scenario, tuple(tasks),
-               PlannerSettings(p.name, None if p.time is None else float(p.time), int(p.seed), p.objective),
+               PlannerSettings(p.name, None if p.time is None else float(p.time), int(p.seed), p.objective, fallbacks),
                TimingSettings(tm.method, float(tm.rate), None if tm.duration is None else float(tm.duration), bool(tm.dynamic)),
-               spec.export.dir, source)
+               spec.export.dir, source, tuple(orders), dict(stations),
+               SequencingSettings(bool(q.optimize), int(q.max_parts),
+                                  None if q.max_payload is None else float(q.max_payload), float(q.budget)))
 
 
 def load_job(path: str | Path) -> Job:

@@ -97,3 +97,18 @@ def write_report_html(report, out_dir: Path) -> Path:
     target = Path(out_dir) / "report.html"
     write_text_atomic(target, report_html(report, Path(out_dir)))
     return target
+
+
+def timeline_figure(report, out_dir: Path) -> Path:
+    """Write ``out_dir/timeline.png``, the shift's Gantt chart (:mod:`planner.viz.shift`)."""
+    from planner.viz.shift import plot_timeline
+
+    tl = report.timeline()
+    rows = []
+    for t, a, b in zip(report.tasks, tl["starts"], tl["ends"]):
+        text = t.part or t.station or t.kind
+        rows.append({"label": t.label, "kind": t.kind or "move", "status": t.status, "start": a, "end": b,
+                     "text": text, "driving": t.base_intervals})
+    title = (f"Job {report.job}: makespan {tl['makespan']:.1f} s, "
+             f"{sum(t.status == 'done' for t in report.tasks)}/{len(report.tasks)} tasks done")
+    return plot_timeline(title, rows, list(report.base_names), Path(out_dir) / "timeline.png")

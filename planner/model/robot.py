@@ -67,6 +67,13 @@ class ValueEquality:
     def __hash__(self) -> int:
         return hash(self._value_key())
 
+    def fingerprint(self) -> str:
+        """A sha256 hex digest of the value (every compared field, floats exactly): equal
+        values give equal digests in any process (unlike ``hash``, whose strings are salted)."""
+        import hashlib
+
+        return hashlib.sha256(repr(self._value_key()).encode()).hexdigest()
+
 
 def _freeze(v):
     if isinstance(v, np.ndarray):

@@ -1,0 +1,188 @@
+"""A job's orders as a shift: refused before planning when they cannot be served, then
+sequenced on estimated durations and expanded into pick and place tasks.
+
+:func:`check_orders` refuses (one :class:`InputError` naming the job file and
+``orders[k]``) an order heavier than any layout can carry (the weight of platform and part
+above the sum of the cables' largest tensions), or whose pick or place station no base
+layout serves with the part (the planners' own layout search, through
+:func:`planner.rooms.certify.certify` on the orders' stations in written order).
+
+:func:`plan_shift` estimates the durations between the start, the stations and the end of
+the orders (the first written task's pose, when there is one; :mod:`planner.jobs.estimate`),
+solves the sequence (:mod:`planner.jobs.sequencing`; the written order when
+``sequencing.optimize`` is false) and returns the job with its tasks: the orders' picks and
+places in sequence, then the written tasks in written order.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.errors import InputError
+from planner.jobs.model import Job, Order, Task
+from planner.scenario.model import Waypoint
+
+
+@dataclass(frozen=True)
+class ShiftPlan:
+    """The sequencing record of a job with orders: ``steps`` the orders' tasks in the chosen
+    sequence (``"pick gear-1 at A"``, ...); ``nodes`` the solver's visiting order
+    (:mod:`planner.jobs.sequencing`); ``estimate`` [s] its estimated duration from the start to
+    its last place and ``written_estimate`` [s] the written order's (the sequencing's
+    objective also counts the leg on to the first written task); ``task_estimates``
+    [s] per order task, in sequence; ``status`` ``optimal``, ``feasible`` or ``written``
+    (not optimised); ``solve_time`` [s] of estimating and solving; ``speed`` [m/s] the
+    estimate's driving speed; ``unrouted`` station pairs the estimate joined by a straight
+    line."""
+
+    steps: tuple[str, ...]
+    nodes: tuple[int, ...]
+    estimate: float
+    written_estimate: float
+    task_estimates: tuple[float, ...]
+    status: str
+    solve_time: float
+    speed: float
+    unrouted: int = 0
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+def _order_scenario(job: Job, payload_out):
+    """The job's scenario visiting every order's pick then place in written order, each
+    pick setting ``payload_out(order)`` and each place 0."""
+    wps = []
+    for o in job.orders:
+        wps.append(Waypoint(job.stations[o.pick], payload_out(o), "pick"))
+        wps.append(Waypoint(job.stations[o.place], 0.0, "place"))
+    return dataclasses.replace(job.scenario, waypoints=tuple(wps), transcription=None, initial_payload=0.0)
+
+
+def check_orders(job: Job) -> None:
+    """Refuse a job with an order no layout can serve (see the module docstring)."""
+    if not job.orders:
+        return
+    from planner.planning.waypoint_checks import check_waypoints
+    from planner.rooms.certify import NotCertified, certify
+
+    robot = job.scenario.robot
+    lift = float(np.sum(robot.arrays.t_max))
+    for o in job.orders:
+        weight = (robot.platform.mass + o.mass) * robot.gravity
+        if weight > lift:
+            raise InputError(job.source, f"orders[{o.index}].mass", f"order of {o.part!r}: {o.mass:g} kg is heavier "
+                             f"than any layout can carry (platform and part weigh {weight:.1f} N, the cables pull at "
+                             f"most {lift:.1f} N together)")
+    carry = job.sequencing.max_payload if job.sequencing.max_parts > 1 else None
+    sc = _order_scenario(job, lambda o: carry if carry is not None else o.mass)
+
+    def where(k: int) -> tuple[str, str]:
+        o = job.orders[k // 2]
+        fld = "pick" if k % 2 == 0 else "place"
+        return f"orders[{o.index}].{fld}", f"order of {o.part!r}: {fld} station {getattr(o, fld)!r}"
+
+    try:
+        check_waypoints(sc)
+    except InputError as exc:
+        k = int(exc.field.split("[")[1].split("]")[0])
+        fld, what = where(k)
+        raise InputError(job.source, fld, f"{what}: {exc.problem.replace(f'way-point {k + 1}', 'the station', 1)}") \
+            from None
+    try:
+        certify(sc, seed=job.planner.seed)
+    except NotCertified as exc:
+        msg = str(exc)
+        if msg.startswith("start"):
+            raise InputError(job.source, "scenario", f"the start: {msg}") from None
+        k = int(msg.split("way-point ", 1)[1].split()[0].rstrip(":,")) - 1
+        fld, what = where(k)
+        mass = carry if carry is not None else job.orders[k // 2].mass
+        raise InputError(job.source, fld, f"{what} has no base layout that holds {mass:g} kg: {msg}") from None
+
+
+def order_nodes(job: Job) -> tuple[np.ndarray, list[str]]:
+    """(poses (K, n_pose), names) of the sequencing's places: the start, every station the
+    orders use, and the end (the first written task's pose) when there is a written task."""
+    names = ["start"] + sorted({s for o in job.orders for s in (o.pick, o.place)})
+    poses = [np.asarray(job.scenario.start.platform, dtype=float)] + [job.stations[s] for s in names[1:]]
+    if job.tasks:
+        names.append("end")
+        poses.append(np.asarray(job.tasks[0].platform, dtype=float))
+    return np.array(poses), names
+
+
+def cost_matrix(job: Job) -> tuple[np.ndarray, float, int]:
+    """(cost (2n+2, 2n+2) [s] of :mod:`planner.jobs.sequencing`, driving speed [m/s], number
+    of unrouted station pairs) of the job's orders, from :func:`planner.jobs.estimate.travel_times`."""
+    from planner.jobs.estimate import travel_times
+
+    poses, names = order_nodes(job)
+    tt = travel_times(job.scenario, poses)
+    at = {nm: k for k, nm in enumerate(names)}
+    n = len(job.orders)
+    point = [0] + [at[o.pick] for o in job.orders] + [at[o.place] for o in job.orders]
+    point.append(at["end"] if "end" in at else -1)
+    P = np.array(point)
+    cost = tt.seconds[np.ix_(np.maximum(P, 0), np.maximum(P, 0))].copy()
+    if point[-1] < 0:
+        cost[:, -1] = 0.0  # no end: the shift ends at its last place
+    np.fill_diagonal(cost, 0.0)
+    unrouted = int(np.count_nonzero(np.triu(~tt.routed, 1)))
+    assert cost.shape == (2 * n + 2, 2 * n + 2)
+    return cost, tt.speed, unrouted
+
+
+def order_tasks(orders: tuple[Order, ...], nodes, stations: dict) -> list[Task]:
+    """The pick and place tasks of ``orders`` in the visiting order ``nodes``."""
+    n = len(orders)
+    out = []
+    for k, node in enumerate(nodes):
+        o = orders[(node - 1) % n]
+        kind, st = ("pick", o.pick) if node <= n else ("place", o.place)
+        out.append(Task(k, kind, stations[st], st, o.mass if kind == "pick" else 0.0, o.index, o.part))
+    return out
+
+
+def plan_shift(job: Job, optimize: bool | None = None) -> Job:
+    """``job`` with its orders sequenced and expanded into tasks (see the module
+    docstring) and its ``shift`` record; ``optimize`` overrides ``sequencing.optimize``.
+    A job without orders is returned unchanged. Raises :class:`InputError` (naming
+    ``orders``) when no sequence meets the deadlines and the capacity."""
+    from planner.jobs import sequencing as seqmod
+
+    if not job.orders or job.shift is not None:
+        return job
+    t0 = time.perf_counter()
+    q = job.sequencing
+    optimize = q.optimize if optimize is None else optimize
+    cost, speed, unrouted = cost_matrix(job)
+    n = len(job.orders)
+    masses = np.array([o.mass for o in job.orders])
+    deadlines = np.array([np.inf if o.deadline is None else o.deadline for o in job.orders])
+    priority = np.array([o.priority for o in job.orders])
+    written = seqmod.written_sequence(n)
+    # durations to the last place (the leg to the end counts in the objective only)
+    written_estimate = float(seqmod.completion_times(cost, written)[-2])
+    if optimize:
+        max_mass = q.max_payload if q.max_payload is not None else float(masses.max())
+        try:
+            sol = seqmod.solve(cost, masses, q.max_parts, max_mass, deadlines, priority, budget=q.budget)
+        except seqmod.NoSequence as exc:
+            raise InputError(job.source, "orders", f"{exc} (estimated durations; see the deadlines)") from None
+        nodes, status = sol.nodes, sol.status
+    else:
+        nodes, status = written, "written"
+    estimate = float(seqmod.completion_times(cost, nodes)[-2])
+    tasks = order_tasks(job.orders, nodes, job.stations)
+    path = [0, *nodes]
+    per_task = tuple(float(cost[a, b]) for a, b in zip(path[:-1], path[1:]))
+    tasks += [dataclasses.replace(t, index=len(tasks) + k) for k, t in enumerate(job.tasks)]
+    plan = ShiftPlan(tuple(t.label.split(": ", 1)[1] for t in tasks[:len(nodes)]), tuple(int(x) for x in nodes),
+                     float(estimate), float(written_estimate), per_task, status, time.perf_counter() - t0, speed,
+                     unrouted)
+    return dataclasses.replace(job, tasks=tuple(tasks), shift=plan)
