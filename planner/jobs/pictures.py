@@ -45,7 +45,7 @@ def _rel(f: str, base: Path) -> str:
 def report_html(report, out_dir: Path) -> str:
     """The job report as a self-contained HTML page: one row per task (status, planner,
     planning time [s], duration [s], least margin [N], payload [kg]) with links, relative
-    to ``out_dir``, to its viewer, figures and files, and the plan figures inline."""
+    to ``out_dir``, to its viewer, figures and files, and the plan figures inline; before it the shift (:func:`_shift_html`)."""
     e = html.escape
     done = sum(t.status == "done" for t in report.tasks)
     rows = []
@@ -75,12 +75,13 @@ def report_html(report, out_dir: Path) -> str:
 body {{ font: 14px/1.4 system-ui, sans-serif; margin: 1.5em; color: #222; }}
 table {{ border-collapse: collapse; }} th, td {{ border: 1px solid #ccc; padding: 4px 8px; vertical-align: top; }}
 th {{ background: #f2f2f2; }} td.n {{ text-align: right; font-variant-numeric: tabular-nums; }}
-tr.unplanned td, tr.timing_failed td {{ background: #fff3f3; }}
+tr.unplanned td, tr.timing_failed td, tr.cancelled td {{ background: #fff3f3; }}
 section img {{ max-width: 48%; margin: 4px; border: 1px solid #ddd; vertical-align: top; }}
 </style></head><body>
 <h1>Job {e(report.job)}</h1>
 <p>From <code>{e(report.source)}</code>: {done} of {len(report.tasks)} tasks done in {report.wall_time:.1f} s.
 Each task's viewer is a self-contained page (open it from disk, no network needed).</p>
+{_shift_html(report, out_dir)}
 <table><thead><tr><th>task</th><th>status</th><th>planner</th><th>planning [s]</th><th>duration [s]</th>
 <th>least margin [N]</th><th>payload [kg]</th><th>viewer, figures and files</th></tr></thead>
 <tbody>
@@ -90,6 +91,29 @@ Each task's viewer is a self-contained page (open it from disk, no network neede
 {chr(10).join(figs) or "<p>No task was planned.</p>"}
 </body></html>
 """
+
+
+def _shift_html(report, out_dir: Path) -> str:
+    """The shift's part of the report page: makespan, the orders' sequence with its
+    estimated and real duration beside the written order's estimate, the distance and idle
+    time per base, and the timeline figure."""
+    e = html.escape
+    tl = report.timeline()
+    parts = [f"<p>Makespan {tl['makespan']:.1f} s (the done tasks back to back).</p>"]
+    sh = report.shift
+    if sh is not None:
+        parts.append(f"<p>Orders sequenced ({e(sh.status)}, {sh.solve_time:.2f} s): {e(' → '.join(sh.steps))}.</p>"
+                     "<table><thead><tr><th>orders</th><th>estimated [s]</th><th>real [s]</th></tr></thead><tbody>"
+                     f"<tr><td>chosen sequence</td><td class=n>{sh.estimate:.1f}</td>"
+                     f"<td class=n>{tl['orders_duration']:.1f}</td></tr><tr><td>written order</td>"
+                     f"<td class=n>{sh.written_estimate:.1f}</td><td class=n>-</td></tr></tbody></table>")
+    rows = "".join(f"<tr><td>{e(n)}</td><td class=n>{d:.2f}</td><td class=n>{dr:.1f}</td><td class=n>{i:.1f}</td></tr>"
+                   for n, d, dr, i in zip(report.base_names, tl["base_distance"], tl["base_driving"], tl["base_idle"]))
+    parts.append("<table><thead><tr><th>base</th><th>driven [m]</th><th>driving [s]</th><th>idle [s]</th></tr>"
+                 f"</thead><tbody>{rows}</tbody></table>")
+    for f in report.figures:
+        parts.append(f'<p><img style="max-width: 100%" src="{e(_rel(f, out_dir))}" alt="timeline of the shift"></p>')
+    return "\n".join(parts)
 
 
 def write_report_html(report, out_dir: Path) -> Path:

@@ -177,3 +177,22 @@ def test_fallbacks_and_a_failed_pick_cancels_its_place(tmp_path, planners):
     assert all(0 <= i <= tl["makespan"] for i in tl["base_idle"])
     md = (tmp_path / "b" / "report.md").read_text()
     assert "cancelled: its pick" in md and "| chosen sequence |" in md
+
+
+def test_cli_refuses_a_bad_order_in_one_line(tmp_path, capsys):
+    import tomli_w
+
+    from planner.cli.main import main
+
+    good = tmp_path / "good.toml"
+    good.write_text(tomli_w.dumps({**_job(name="good"), "orders": [{"part": "p", "mass": 0.2, "pick": "A",
+                                                                     "place": "B"}]}))
+    bad = tmp_path / "bad.toml"
+    bad.write_text(tomli_w.dumps({**_job(name="bad"), "orders": [{"part": "p", "mass": 0.2, "pick": "A",
+                                                                   "place": "B"},
+                                                                  {"part": "q", "mass": 0.2, "pick": "A",
+                                                                   "place": "NOWHERE"}]}))
+    assert main(["run", str(good), str(bad), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "bad.toml" in err[0] and "orders[1].place" in err[0] and "'NOWHERE'" in err[0], err
+    assert not (tmp_path / "out").exists()  # the good job did not start either
