@@ -8,7 +8,8 @@ where the robot stands and ``initial_payload`` the load it carries) by
 planner of the job's chain (``planner.name``, then ``planner.fallbacks``) until one
 succeeds. A task that no planner of the chain plans is reported with the last planner's
 reason and skipped: the robot stays where it was with the load it had, and the next task
-starts from there; a place whose pick was not done is cancelled (reported, not planned).
+starts from there; a place whose pick was not planned (or was cancelled) is cancelled
+(reported, not planned).
 Outputs, per task, in ``OUT/task_<k>/``: ``path.json``, the timing stage's files and the
 task's pictures (``plan.png``, ``margin.png``, ``viewer.html``); ``OUT/manifest.json``
 after every task (what a re-run skips: :mod:`planner.jobs.manifest`); ``OUT/report.json``,
@@ -349,9 +350,10 @@ def run_job(job: Job, out: str | os.PathLike | None = None, progress: Callable[[
                          station=task.station or "", part=task.part or "",
                          estimate=estimates[task.index] if task.index < len(estimates) else None)
         dep = deps.get(task.index)
-        if dep is not None and results[dep].status != "done":
+        if dep is not None and results[dep].status in ("unplanned", "cancelled"):
+            # the part was never picked (a pick planned but not exported still moved the robot)
             res.status = "cancelled"
-            res.reason = f"its pick (task {dep + 1}) was not done"
+            res.reason = f"its pick (task {dep + 1}) was not planned"
             say(f"{head}: CANCELLED: {res.reason}")
             results.append(res)
             entries.append(mf.entry(key, dataclasses.asdict(res), current.platform, current.bases, carrying))

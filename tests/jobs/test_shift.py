@@ -162,7 +162,7 @@ def test_fallbacks_and_a_failed_pick_cancels_its_place(tmp_path, planners):
     by = {(t.kind, t.part): t for t in rep2.tasks}
     assert by["pick", "p1"].status == "unplanned" and "refuses" in by["pick", "p1"].reason
     assert by["place", "p1"].status == "cancelled"
-    assert by["place", "p1"].reason == f"its pick (task {by['pick', 'p1'].index + 1}) was not done"
+    assert by["place", "p1"].reason == f"its pick (task {by['pick', 'p1'].index + 1}) was not planned"
     assert by["pick", "p2"].status == "done" and by["place", "p2"].status == "done"
     assert by["place", "p2"].payload == pytest.approx(0.1)  # p1 was never picked: only p2 on board
     doc = json.loads((tmp_path / "b" / "report.json").read_text())
