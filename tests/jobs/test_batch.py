@@ -1,5 +1,6 @@
-"""Many jobs at once (planner/jobs/batch.py, `mcdpr run DIR --workers K`): two jobs in two
-local worker processes give the same paths and trajectories as each run alone, and one
+"""Many jobs at once (planner/jobs/batch.py, `mcdpr run DIR --workers K | --cluster ADDR`):
+two jobs in two local worker processes, and on a Dask LocalCluster of two worker processes,
+give the same sequences, statuses, durations and path states as each run alone, and one
 summary lists both shifts; --workers and --cluster together are refused."""
 
 from __future__ import annotations
@@ -8,6 +9,7 @@ import json
 from pathlib import Path
 
 import numpy as np
+import pytest
 import tomli_w
 
 from documented import documented_fields
@@ -42,18 +44,21 @@ def _outcome(out: Path) -> dict:
     return got
 
 
-def test_workers_give_the_results_of_one_by_one(tmp_path, capsys):
-    jobs = _jobs(tmp_path / "jobs")
-    alone = {}
+@pytest.fixture(scope="module")
+def alone(tmp_path_factory):
+    """The jobs' directory and each job's outcome when run alone, one after the other."""
+    d = tmp_path_factory.mktemp("batch")
+    jobs = _jobs(d / "jobs")
+    got = {}
     for name in ("one", "two"):
-        assert main(["run", str(jobs / f"{name}.toml"), "--out", str(tmp_path / "alone" / name), "--no-figures"]) == 0
-        alone[name] = _outcome(tmp_path / "alone" / name)
-    capsys.readouterr()
-    assert main(["run", str(jobs), "--out", str(tmp_path / "batch"), "--workers", "2", "--no-figures"]) == 0
-    captured = capsys.readouterr()
-    assert "[2/2 jobs]" in captured.err and "summary of 2 shifts" in captured.out
+        assert main(["run", str(jobs / f"{name}.toml"), "--out", str(d / "alone" / name), "--no-figures"]) == 0
+        got[name] = _outcome(d / "alone" / name)
+    return jobs, got
+
+
+def _same_as_alone(out: Path, alone: dict) -> None:
     for name in ("one", "two"):
-        got = _outcome(tmp_path / "batch" / name)
+        got = _outcome(out / name)
         assert got["sequence"] == alone[name]["sequence"]
         for a, b in zip(got["tasks"], alone[name]["tasks"], strict=True):
             assert (a["status"], a["planner"]) == (b["status"], b["planner"])
@@ -61,12 +66,33 @@ def test_workers_give_the_results_of_one_by_one(tmp_path, capsys):
             assert len(a.get("states", [])) == len(b.get("states", []))
             for (pa, ba), (pb, bb) in zip(a.get("states", []), b.get("states", [])):
                 assert np.array_equal(pa, pb) and np.array_equal(ba, bb)
-    summary = json.loads((tmp_path / "batch" / "summary.json").read_text())
+    summary = json.loads((out / "summary.json").read_text())
     assert (summary["format"], summary["version"]) == ("mcdpr-job-summary", 1)
     assert [r["job"] for r in summary["jobs"]] == ["one", "two"] and all(r["ok"] for r in summary["jobs"])
     assert set(summary["jobs"][0]) == documented_fields("Each object in `jobs` of `summary.json`:")
-    md = (tmp_path / "batch" / "summary.md").read_text()
+    md = (out / "summary.md").read_text()
     assert md.count("| one |") == 1 and md.count("| two |") == 1
+
+
+def test_workers_give_the_results_of_one_by_one(alone, tmp_path, capsys):
+    jobs, outcomes = alone
+    capsys.readouterr()
+    assert main(["run", str(jobs), "--out", str(tmp_path / "batch"), "--workers", "2", "--no-figures"]) == 0
+    captured = capsys.readouterr()
+    assert "[2/2 jobs]" in captured.err and "summary of 2 shifts" in captured.out
+    _same_as_alone(tmp_path / "batch", outcomes)
+
+
+def test_a_dask_cluster_gives_the_results_of_one_by_one(alone, tmp_path, capsys):
+    import distributed
+
+    jobs, outcomes = alone
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                                  silence_logs=40) as cluster:
+        assert main(["run", str(jobs), "--out", str(tmp_path / "dask"), "--cluster", cluster.scheduler_address,
+                     "--no-figures"]) == 0
+    assert "summary of 2 shifts" in capsys.readouterr().out
+    _same_as_alone(tmp_path / "dask", outcomes)
 
 
 def test_workers_and_cluster_together_are_refused(tmp_path, capsys):
