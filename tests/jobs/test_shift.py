@@ -196,3 +196,15 @@ def test_cli_refuses_a_bad_order_in_one_line(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "bad.toml" in err[0] and "orders[1].place" in err[0] and "'NOWHERE'" in err[0], err
     assert not (tmp_path / "out").exists()  # the good job did not start either
+
+
+def test_shipped_orders_job_is_served_and_sequenced():
+    from planner.jobs.loader import load_job
+
+    job = load_job("warehouse_orders")
+    check_orders(job)
+    planned = plan_shift(job)
+    assert planned.shift.status == "optimal"
+    assert planned.shift.estimate <= planned.shift.written_estimate
+    assert len(planned.tasks) == 2 * len(job.orders) + 1 and planned.tasks[-1].kind == "move"
+    assert planned.shift.unrouted == 0  # every station pair joined by a floor route round the shelves
