@@ -111,6 +111,8 @@ def _print_job(doc: dict, no_figures: bool) -> None:
         print(f"  orders ({sh['status']}): {' -> '.join(sh['steps'])}")
         print(f"  orders' duration: estimated {sh['estimate']:.1f} s, real {tl['orders_duration']:.1f} s; written "
               f"order estimated {sh['written_estimate']:.1f} s")
+        if any(d is not None for d in sh["deadlines"]):
+            print(f"  deadlines missed: {', '.join(tl['late']) or 'none'}")
     for t in tasks:
         if t["status"] == "done":
             dur = "-" if t["duration"] is None else f"{t['duration']:.2f} s"

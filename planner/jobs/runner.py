@@ -90,7 +90,8 @@ class JobReport:
     def timeline(self) -> dict:
         """The shift's timeline (:mod:`planner.jobs.timeline`): ``makespan`` [s], per task
         ``starts`` and ``ends`` [s], per base ``base_distance`` [m], ``base_driving`` and
-        ``base_idle`` [s]; ``orders_duration`` [s] the real duration of the orders' tasks."""
+        ``base_idle`` [s]; ``orders_duration`` [s] the real duration of the orders' tasks; ``late``
+        the parts whose place ended after their deadline (or was not done)."""
         from planner.jobs.timeline import schedule
 
         starts, ends = schedule([t.duration if t.status == "done" else None for t in self.tasks])
@@ -102,7 +103,10 @@ class JobReport:
                 driving += np.asarray(t.base_driving)
         makespan = float(ends[-1]) if len(ends) else 0.0
         orders = sum(t.duration for t in self.tasks if t.part and t.status == "done" and t.duration is not None)
-        return {"makespan": makespan, "starts": starts.tolist(), "ends": ends.tolist(),
+        deadlines = self.shift.deadlines if self.shift is not None else ()
+        late = [t.part for t, d, end in zip(self.tasks, deadlines, ends)
+                if d is not None and (t.status != "done" or end > d + 1e-9)]
+        return {"makespan": makespan, "starts": starts.tolist(), "ends": ends.tolist(), "late": late,
                 "base_distance": dist.tolist(), "base_driving": driving.tolist(),
                 "base_idle": (makespan - driving).tolist(), "orders_duration": float(orders)}
 
@@ -124,6 +128,8 @@ class JobReport:
                       "| orders | estimated [s] | real [s] |", "|---|---|---|",
                       f"| chosen sequence | {sh.estimate:.1f} | {tl['orders_duration']:.1f} |",
                       f"| written order | {sh.written_estimate:.1f} | - |", ""]
+            if any(d is not None for d in sh.deadlines):
+                lines += [f"Deadlines missed: {', '.join(tl['late']) or 'none'}.", ""]
         lines += ["| base | driven [m] | driving [s] | idle [s] |", "|---|---|---|---|"]
         for name, d, dr, idle in zip(self.base_names, tl["base_distance"], tl["base_driving"], tl["base_idle"]):
             lines.append(f"| {name} | {d:.2f} | {dr:.1f} | {idle:.1f} |")

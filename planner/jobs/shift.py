@@ -37,7 +37,7 @@ class ShiftPlan:
     [s] per order task, in sequence; ``status`` ``optimal``, ``feasible`` or ``written``
     (not optimised); ``solve_time`` [s] of estimating and solving; ``speed`` [m/s] the
     estimate's driving speed; ``unrouted`` station pairs the estimate joined by a straight
-    line."""
+    line; ``deadlines`` [s] per order task (its order's, on places; None elsewhere)."""
 
     steps: tuple[str, ...]
     nodes: tuple[int, ...]
@@ -48,6 +48,8 @@ class ShiftPlan:
     solve_time: float
     speed: float
     unrouted: int = 0
+    #: per order task in sequence, its order's deadline [s] on its place (None elsewhere)
+    deadlines: tuple[float | None, ...] = ()
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -184,5 +186,6 @@ def plan_shift(job: Job, optimize: bool | None = None) -> Job:
     tasks += [dataclasses.replace(t, index=len(tasks) + k) for k, t in enumerate(job.tasks)]
     plan = ShiftPlan(tuple(t.label.split(": ", 1)[1] for t in tasks[:len(nodes)]), tuple(int(x) for x in nodes),
                      float(estimate), float(written_estimate), per_task, status, time.perf_counter() - t0, speed,
-                     unrouted)
+                     unrouted, tuple(job.orders[t.order].deadline if t.kind == "place" else None
+                                     for t in tasks[:len(nodes)]))
     return dataclasses.replace(job, tasks=tuple(tasks), shift=plan)

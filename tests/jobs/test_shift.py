@@ -208,3 +208,20 @@ def test_shipped_orders_job_is_served_and_sequenced():
     assert planned.shift.estimate <= planned.shift.written_estimate
     assert len(planned.tasks) == 2 * len(job.orders) + 1 and planned.tasks[-1].kind == "move"
     assert planned.shift.unrouted == 0  # every station pair joined by a floor route round the shelves
+
+
+def test_a_deadline_met_on_the_estimate_but_not_in_reality_is_reported(tmp_path):
+    raw = _job(orders=[{"part": "p1", "mass": 0.2, "pick": "A", "place": "B"}])
+    est = plan_shift(job_from_dict(raw, source="job.toml")).shift.estimate
+    raw["orders"][0]["deadline"] = est + 0.5  # the sequencing meets it on the estimate
+    job = job_from_dict(raw, source="job.toml")
+    assert plan_shift(job).shift.deadlines == (None, est + 0.5)
+    rep = run_job(job, tmp_path, progress=lambda msg: None, figures=False)
+    assert [t.status for t in rep.tasks] == ["done", "done"]
+    tl = rep.timeline()
+    assert tl["ends"][1] > est + 0.5, "the real durations are expected to exceed the cheap estimate here"
+    assert tl["late"] == ["p1"]
+    assert "Deadlines missed: p1." in (tmp_path / "report.md").read_text()
+    raw["orders"][0]["deadline"] = tl["ends"][1] + 1.0
+    later = run_job(job_from_dict(raw, source="job.toml"), tmp_path / "b", progress=lambda msg: None, figures=False)
+    assert later.timeline()["late"] == []
