@@ -51,15 +51,16 @@ class ExportReport:
 def time_and_export(scenario: Scenario, path: Path, method: str, out_dir, rate: float = DEFAULT_RATE,
                     duration: float | None = None, dynamic: bool = False, *, limits: JointLimits | None = None,
                     force: bool = False, figures: bool = False, verify_options=None,
-                    effort: str = "none") -> ExportReport:
+                    effort: str = "none", drive: str = "smooth") -> ExportReport:
     """Time, sample and verify ``path`` (:func:`time_and_verify`), then write
     ``trajectory.csv``, ``trajectory.json``, ``trajectory.yaml`` and the bag
     ``trajectory_bag/`` (JointTrajectory effort: ``effort``, "none" or "tensions") into ``out_dir`` when
     the verification passed (or with ``force``; see the module docstring). With ``figures``
     also ``trajectory.png`` (joint positions, velocities against limits, tensions and
-    normalised ZMP)."""
+    normalised ZMP). ``drive``: how diff-drive bases are driven
+    (:data:`planner.timing.geometric.DRIVES`)."""
     tv = time_and_verify(scenario, path, method, rate, duration, dynamic, limits=limits,
-                         verify_options=verify_options)
+                         verify_options=verify_options, drive=drive)
     return write_verified(scenario, tv, out_dir, force=force, figures=figures, effort=effort)
 
 

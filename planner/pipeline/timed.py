@@ -44,7 +44,8 @@ def _scenario_file(source: str) -> str:
 
 
 def metadata(scenario: Scenario, path: Path, method: str, rate: float, duration, dynamic: bool,
-             limits: JointLimits, rep: TimingReport, geo: GeometricPath, traj: Trajectory) -> dict:
+             limits: JointLimits, rep: TimingReport, geo: GeometricPath, traj: Trajectory,
+             drive: str = "smooth") -> dict:
     return {
         "robot": {"name": scenario.robot.name, "source": scenario.robot.source},
         "scenario": {"name": scenario.name, "source": scenario.source, "file": _scenario_file(scenario.source),
@@ -54,6 +55,7 @@ def metadata(scenario: Scenario, path: Path, method: str, rate: float, duration,
         "seed": path.seed,
         "parametrization": {"method": method, "rate": rate, "requested_duration": duration, "dynamic": dynamic,
                             "dynamic_margin": traj.info.get("dynamic_margin"), "pieces": len(geo.pieces),
+                            "drive": drive,
                             "stops_at_planned_states": list(map(int, geo.splits)),
                             "aligned_heading_bases": [scenario.robot.bases[j].name for j in geo.aligned]},
         "limits": limits.to_dict(),
@@ -90,17 +92,18 @@ class TimedTrajectory:
 
 def time_and_sample(scenario: Scenario, path: Path, method: str, rate: float = DEFAULT_RATE,
                     duration: float | None = None, dynamic: bool = False, *,
-                    limits: JointLimits | None = None) -> TimedTrajectory:
+                    limits: JointLimits | None = None, drive: str = "smooth") -> TimedTrajectory:
     """Time ``path`` with ``method`` (cubic | toppra | ruckig) and sample it every ``1 / rate``
     seconds; ``duration`` [s] a total (cubic) or slower-than-optimal (toppra, ruckig) time;
     ``dynamic`` the wrench constraint (toppra); ``limits`` the joint limits (the robot
-    file's by default)."""
+    file's by default); ``drive`` how diff-drive bases are driven
+    (:data:`planner.timing.geometric.DRIVES`)."""
     check_rate(rate)
     limits = default_limits(scenario.robot) if limits is None else limits
-    traj, rep, geo = time_path(scenario, path, method, duration, dynamic, limits)
+    traj, rep, geo = time_path(scenario, path, method, duration, dynamic, limits, drive=drive)
     check_samples(traj.duration, rate)
     t0 = time.perf_counter()
     samples = sample_trajectory(scenario, traj, rate)
-    meta = metadata(scenario, path, method, rate, duration, dynamic, limits, rep, geo, traj)
+    meta = metadata(scenario, path, method, rate, duration, dynamic, limits, rep, geo, traj, drive)
     return TimedTrajectory(scenario, path, method, float(rate), traj, rep, geo, samples, meta,
                            time.perf_counter() - t0)

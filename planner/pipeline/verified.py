@@ -58,9 +58,9 @@ def verify_timed(timed: TimedTrajectory, verify_options=None) -> VerifiedTiming:
 
 def time_and_verify(scenario: Scenario, path: Path, method: str, rate: float = DEFAULT_RATE,
                     duration: float | None = None, dynamic: bool = False, *, limits: JointLimits | None = None,
-                    verify_options=None) -> VerifiedTiming:
+                    verify_options=None, drive: str = "smooth") -> VerifiedTiming:
     """Time and sample ``path`` (:func:`~planner.pipeline.timed.time_and_sample`) and verify
     the samples (:func:`verify_timed`), without writing anything: the first half of
     :func:`~planner.pipeline.time_and_export` and what ``mcdpr bench`` counts."""
-    return verify_timed(time_and_sample(scenario, path, method, rate, duration, dynamic, limits=limits),
+    return verify_timed(time_and_sample(scenario, path, method, rate, duration, dynamic, limits=limits, drive=drive),
                         verify_options)

@@ -11,23 +11,43 @@ Built from a planner's path (its states, straight edges between them) in four st
    body's reach), and a cubic spline (scipy ``CubicSpline``, not-a-knot) through the knots
    against the cumulative largest displacement ``s`` [m] gives X(s). On dense collinear
    knots the spline follows the straight edges and rounds each corner within about one
-   knot spacing; it passes through every planned state.
+   knot spacing; it passes through every planned state (with ``drive="smooth"`` and
+   aligned bases, through every stop, and within the blend's half-width of every planned
+   state: step 3).
 3. **Heading of diff-drive bases.** A differential-drive base cannot move sideways. When its
    yaw is mechanically free (every cable exits on its yaw axis and its body is a circle:
-   :func:`planner.planning.drive.yaw_is_symmetric`; the planner then holds the yaw),
-   its yaw is replaced by the heading of its travel, ``atan2(dy/ds, dx/ds)`` modulo pi (it
-   may drive backwards). The robot stops at every planned state where such a base starts or
-   stops moving or changes its direction of travel by more than ``corner_angle`` (15 deg by
-   default; reversals included), so that within a run each such base either stands still
-   (yaw held) or moves all along with a smoothly turning heading; a *turn* piece (the bases
-   turn on the spot, nothing else moves) is inserted before a run whose initial heading
-   differs from the current yaw. Other diff-drive bases keep the planned yaw (a sideways motion is
-   then reported by the verifier as non-holonomic).
+   :func:`planner.planning.drive.yaw_is_symmetric`; the planner then holds the yaw), its
+   yaw is replaced by the heading of its travel, ``atan2(dy/ds, dx/ds)`` modulo pi (it may
+   drive backwards). How such *aligned* bases are driven is ``drive`` (:data:`DRIVES`):
+
+   * ``smooth`` (default, issue 17): the robot stops only at the task's stops and where an
+     aligned base reverses (its direction of travel turns by more than 90 deg between two
+     moving edges: :func:`planner.timing.headings.reversal_indices`). Each run's corners
+     are blended into curvature-continuous curves (:func:`planner.timing.headings.blend_corners`,
+     half-width ``blend``, 0.3 m by default, MoPICK's turn radius at top speed and yaw
+     rate); each aligned base follows its curve with its heading along the travel and
+     turns on the spot only where it stands while the rest of the robot moves
+     (:func:`planner.timing.headings.heading_profile`); a turn piece (the bases turn on the
+     spot, nothing else moves) comes before a run only where a base moves from its start
+     with another heading. The timing then bounds each base's wheel rims
+     (``|v| + |yaw rate| track / 2 <= speed``) along with its speed and yaw rate.
+   * ``stop`` (the method before issue 17): the robot also stops at every planned state where
+     such a base starts or stops moving or changes its direction of travel by more than
+     ``corner_angle`` (15 deg by default), so that within a run each such base either stands
+     still (yaw held) or moves all along with a smoothly turning heading, and a turn piece
+     is inserted before every run whose initial heading differs from the current yaw.
+
+   A robot without aligned bases (holonomic, fixed, x-only) is timed the same either way.
+   Other diff-drive bases keep the planned yaw (a sideways motion is then reported by the
+   verifier as non-holonomic).
 4. **Validation.** Every piece is checked every ``FINE`` (:data:`planner.tolerance.RESOLUTION`,
    5 mm) of s with the project's kernels (:class:`planner.checks.configs.ConfigChecks`:
    cable lengths, capacity margin >= margin_min for the segment's payload with the fast
    evaluator, collisions with the real obstacles and d_min through
-   :class:`planner.collision.world.CollisionWorld`). Where the smooth curve fails, the run
+   :class:`planner.collision.world.CollisionWorld`), at the commanded yaws (they turn the
+   wheel contacts and friction pyramids). Where a blended run fails, it is blended again
+   with half the width (``BLEND_LEVELS`` widths, the last 0: the spline through the
+   densified knots); where the smooth curve still fails, the run
    is split at the planned state nearest the failure (the robot stops there and the curve
    follows the straight edges into and out of it). A straight edge that fails, or a turn
    between two edges that fails, is then driven exactly as the planners checked it
@@ -55,6 +75,7 @@ from planner.planning.drive import aligned_bases, edge_phases
 from planner.planning.path import Path
 from planner.scenario.model import Scenario
 from planner.tolerance import RESOLUTION
+from planner.timing.headings import blend_corners, heading_profile, reversal_indices
 from planner.timing.joint_space import pack, unpack
 
 #: default largest displacement between spline knots [m]
@@ -69,6 +90,16 @@ CORNER_ANGLE = np.radians(15.0)
 TURN_MIN = 1e-9
 #: spacing [m] of the validation samples along a piece (the project's check resolution)
 FINE = RESOLUTION
+#: how aligned diff-drive bases are driven: ``smooth`` (blended corners, headings along the
+#: travel, stops only at task stops and reversals) or ``stop`` (stop and turn at every
+#: corner beyond ``corner_angle``, the method before issue 17)
+DRIVES = ("smooth", "stop")
+#: half-width [m] of the corner blend of a run (``smooth``); halved on a run that fails the
+#: validity check, down to 0 (the spline through the densified knots) before the robot stops
+BLEND = 0.3
+BLEND_LEVELS = 4
+#: spacing [m] of the blended curve's knots (at most; also at most a tenth of the blend width)
+BLEND_STEP = 0.02
 
 
 @dataclass
@@ -342,38 +373,120 @@ def _run_piece(robot, V, seg, step, aligned, yaws, payloads) -> tuple[list[Piece
     return out, new_yaws
 
 
+def blend_widths(blend: float) -> tuple[float, ...]:
+    """The blend half-widths [m] tried on a run, widest first, ending with 0."""
+    if not blend > 0:
+        return (0.0,)
+    return tuple(blend / 2 ** k for k in range(BLEND_LEVELS - 1)) + (0.0,)
+
+
+def smooth_run_pieces(robot: Robot, V: np.ndarray, seg: np.ndarray, step: float, aligned: tuple[int, ...],
+                      yaws: np.ndarray, payloads: list[float], width: float) -> tuple[list[Piece], np.ndarray]:
+    """Pieces for one run through the planned configurations V (r, d) (segments ``seg``
+    (r,), the aligned bases' yaw columns at their current ``yaws`` (p,) [rad]), knots at most
+    ``step`` [m] apart, driven without stopping (``drive="smooth"``): its corners blended
+    with half-width ``width`` [m] (:func:`planner.timing.headings.blend_corners`; 0: the
+    spline through the densified knots), each aligned base's yaw along its heading
+    (:func:`planner.timing.headings.heading_profile`: turning on the spot where it stands
+    while the robot moves on); a turn piece first only where an aligned base moves from the
+    run's start with another heading. Returns the pieces and the aligned bases' yaws after."""
+    n = len(robot.platform.model.pose_coords)
+    s, X, g = _densify(robot, V, seg, step)
+    if width > 0:
+        su, X = blend_corners(s, X, width, min(BLEND_STEP, 0.1 * width))
+        g = g[np.clip(np.searchsorted(s, su, side="left"), 0, len(s) - 1)]
+        s = su
+    for j in aligned:
+        X[:, n + 3 * j + 2] = yaws[j]
+    kind = "run" if len(V) > 2 else "edge"
+    payload = payloads[int(g[-1])]
+    provisional = Piece(s, X.copy(), g, payload, kind)
+    f = np.arange(HEADING_SAMPLES) / HEADING_SAMPLES
+    sh = np.r_[(s[:-1, None] + f[None, :] * np.diff(s)[:, None]).ravel(), s[-1]]
+    d = provisional(sh, 1)
+    over, new_yaws, turn_to = {}, yaws.copy(), yaws.copy()
+    for j in aligned:
+        c = n + 3 * j
+        if np.hypot(*np.diff(V[:, [c, c + 1]], axis=0).T).max(initial=0.0) <= 1e-9:
+            continue  # stands still on this run (its spline may ring by round-off: ignored)
+        h = heading_profile(sh, d[:, [c, c + 1]], float(yaws[j]))
+        if h is None:
+            continue
+        yaw, _ = h
+        if np.ptp(yaw) <= TURN_MIN:
+            X[:, c + 2] = yaw[0]
+        else:
+            over[c + 2] = (sh, yaw)
+            X[:, c + 2] = np.interp(s, sh, yaw)
+        new_yaws[j], turn_to[j] = yaw[-1], yaw[0]
+    out = []
+    if np.any(np.abs(turn_to - yaws) > TURN_MIN):
+        here, there = X[0].copy(), X[0].copy()
+        here[n + 2::3][list(aligned)] = yaws[list(aligned)]
+        d0 = float(displacement(robot, (there - here)[None])[0])
+        g1 = g[1] if len(g) > 1 else g[0]
+        out.append(Piece(np.array([0.0, d0]), np.stack([here, there]), np.array([g1, g1]), payloads[int(g1)], "turn"))
+    out.append(Piece(s, X, g, payload, kind, overrides=over))
+    return out, new_yaws
+
+
+def smooth_splits(robot: Robot, X: np.ndarray, aligned: tuple[int, ...]) -> list[int]:
+    """Planned-state indices where an aligned base reverses (``drive="smooth"``: the only
+    stops the bases add to the task's): :func:`planner.timing.headings.reversal_indices`."""
+    n = len(robot.platform.model.pose_coords)
+    return sorted({i for j in aligned for i in reversal_indices(X[:, n + 3 * j:n + 3 * j + 2])})
+
+
 def build_geometric_path(scenario: Scenario, path: Path, step: float = STEP, validate: bool = True,
                          align_heading: bool = True, corner_angle: float = CORNER_ANGLE, max_rounds: int = 200,
-                         source: str = "path") -> GeometricPath:
-    """The smooth rest-to-rest pieces of ``path`` (see the module docstring)."""
+                         source: str = "path", drive: str = "smooth", blend: float = BLEND) -> GeometricPath:
+    """The smooth rest-to-rest pieces of ``path`` (see the module docstring). ``drive``
+    (:data:`DRIVES`): ``smooth`` drives aligned diff-drive bases along blended corners
+    (half-width ``blend`` [m]) without stopping, ``stop`` stops and turns them at every
+    corner beyond ``corner_angle`` [rad]; a robot without aligned bases is timed the same
+    either way (the spline through the densified knots, stops at the task's stops only)."""
     if not step > 0:
         raise InputError("step", "", f"must be > 0 m, got {step}")
+    if drive not in DRIVES:
+        raise InputError("drive", "", f"unknown drive {drive!r} (one of {', '.join(DRIVES)})")
     robot = scenario.robot
     X, seg = path_states(scenario, path, source)
     X, seg, _ = _drop_repeats(robot, X, seg, np.arange(len(X)))
     payloads = scenario.payloads()
     aligned = aligned_bases(robot) if align_heading else ()
-    splits = sorted(set(stop_indices(scenario, seg)) | set(heading_splits(robot, X, aligned, corner_angle)))
+    smooth = drive == "smooth" and bool(aligned)
+    widths = blend_widths(blend) if smooth else None
+    extra = smooth_splits(robot, X, aligned) if smooth else heading_splits(robot, X, aligned, corner_angle)
+    splits = sorted(set(stop_indices(scenario, seg)) | set(extra))
     from planner.checks.configs import ConfigChecks
 
     checks = ConfigChecks(scenario) if validate else None
     exact: set[int] = set()  # edges a -> a + 1 driven as the planners check them (turn, drive, turn)
+    levels: dict = {}  # (first, last planned state) of a smooth run -> index into widths
+    built: dict = {}
+    checked: dict = {}
     for _ in range(max_rounds):
-        pieces, owners = _pieces_for(robot, scenario, X, seg, splits, step, aligned, payloads, exact)
+        pieces, owners, keys = _pieces_for(robot, scenario, X, seg, splits, step, aligned, payloads, exact,
+                                           widths, levels, built)
         if not validate:
             return GeometricPath(robot, pieces, aligned, None, splits, step)
         bad = []
         for k, pc in enumerate(pieces):
-            s_fail = validate_piece(scenario, pc, checks)
-            if s_fail is not None:
-                bad.append((k, s_fail))
+            if keys[k] not in checked:
+                checked[keys[k]] = validate_piece(scenario, pc, checks)
+            if checked[keys[k]] is not None:
+                bad.append((k, checked[keys[k]]))
         if not bad:
             return GeometricPath(robot, pieces, aligned, [], splits, step)
-        new, new_exact = set(splits), set(exact)
+        new, new_exact, new_levels = set(splits), set(exact), dict(levels)
         failures = []
         last = len(X) - 1
         for k, s_fail in bad:
             role, idx, s_planned = owners[k]
+            run = (keys[k][1], keys[k][2])  # the run's stops (a, b)
+            if role == "run" and widths is not None and levels.get(run, 0) < len(widths) - 1:
+                new_levels[run] = levels.get(run, 0) + 1  # a narrower blend first
+                continue
             if role == "run" and len(idx) > 2:  # stop at the planned state nearest the failure
                 interior = idx[1:-1]
                 new.add(int(interior[int(np.argmin(np.abs(s_planned[1:-1] - s_fail)))]))
@@ -394,9 +507,9 @@ def build_geometric_path(scenario: Scenario, path: Path, step: float = STEP, val
             for e in edges:
                 new_exact.add(e)
                 new.update((e, e + 1))
-        if new == set(splits) and new_exact == exact:
+        if new == set(splits) and new_exact == exact and new_levels == levels:
             return GeometricPath(robot, pieces, aligned, failures, splits, step)
-        splits, exact = sorted(new), new_exact
+        splits, exact, levels = sorted(new), new_exact, new_levels
     return GeometricPath(robot, pieces, aligned, ["validation did not settle"], splits, step)
 
 
@@ -435,12 +548,17 @@ def exact_edge_pieces(robot: Robot, aligned: tuple[int, ...], a: np.ndarray, b: 
     return out
 
 
-def _pieces_for(robot, scenario, X, seg, splits, step, aligned, payloads, exact=frozenset()):
+def _pieces_for(robot, scenario, X, seg, splits, step, aligned, payloads, exact=frozenset(), widths=None,
+                levels=None, built=None):
     """Pieces between consecutive stops and, per piece, ``(role, planned-state indices,
     their s)``: role ``run`` (a run or edge), ``turn`` (the turn before a run),
-    ``pre`` (the turn to the rest yaw before an exact edge) or ``exact``."""
+    ``pre`` (the turn to the rest yaw before an exact edge) or ``exact``; and per piece a
+    key that identifies it (same key, same piece: ``built`` caches the pieces of a run by
+    key). ``widths`` (smooth drive) the blend half-widths, ``levels`` the one of each run."""
     n = len(robot.platform.model.pose_coords)
-    pieces, owners = [], []
+    levels = {} if levels is None else levels
+    built = {} if built is None else built
+    pieces, owners, keys = [], [], []
     yaws = X[0, n + 2::3].copy()
     for a, b in zip(splits[:-1], splits[1:]):
         idx = np.arange(a, b + 1)
@@ -451,20 +569,32 @@ def _pieces_for(robot, scenario, X, seg, splits, step, aligned, payloads, exact=
                 pieces.append(pc)
                 first_is_pre = i == 0 and pc.kind == "turn" and np.any(np.abs(X[a, n + 2::3] - yaws) > TURN_MIN)
                 owners.append(("pre" if first_is_pre else "exact", idx, None))
+                keys.append(("exact", a, b, yaws.tobytes(), i))
             yaws = X[b, n + 2::3].copy()
             continue
-        V, g, idx = _drop_repeats(robot, X[a:b + 1].copy(), seg[a:b + 1].copy(), idx)
-        if len(V) < 2:
-            continue
-        V = V.copy()
-        for j in aligned:
-            V[:, n + 3 * j + 2] = yaws[j]
-        new, yaws = _run_piece(robot, V, g, step, aligned, yaws, payloads)
-        planned_s = np.concatenate([[0.0], np.cumsum(displacement(robot, np.diff(V, axis=0)))])
-        for pc in new:
+        level = levels.get((a, b), 0)
+        key = ("run", a, b, yaws.tobytes(), level)
+        if key not in built:
+            V, g, idx_k = _drop_repeats(robot, X[a:b + 1].copy(), seg[a:b + 1].copy(), idx)
+            if len(V) < 2:
+                built[key] = ([], idx_k, None, yaws.copy())
+            else:
+                V = V.copy()
+                for j in aligned:
+                    V[:, n + 3 * j + 2] = yaws[j]
+                if widths is None:
+                    new, out_yaws = _run_piece(robot, V, g, step, aligned, yaws, payloads)
+                else:
+                    new, out_yaws = smooth_run_pieces(robot, V, g, step, aligned, yaws, payloads, widths[level])
+                planned_s = np.concatenate([[0.0], np.cumsum(displacement(robot, np.diff(V, axis=0)))])
+                built[key] = (new, idx_k, planned_s, out_yaws)
+        new, idx_k, planned_s, yaws = built[key]
+        yaws = yaws.copy()
+        for i, pc in enumerate(new):
             pieces.append(pc)
-            owners.append(("run", idx, planned_s) if pc.kind != "turn" else ("turn", idx, None))
-    return pieces, owners
+            owners.append(("run", idx_k, planned_s) if pc.kind != "turn" else ("turn", idx_k, None))
+            keys.append(key + (i,))
+    return pieces, owners, keys
 
 
 def validate_piece(scenario: Scenario, piece: Piece, checks=None, fine: float = FINE):

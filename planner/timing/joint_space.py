@@ -176,6 +176,22 @@ def base_kinematics(robot: Robot, B: np.ndarray, dB: np.ndarray, ddB: np.ndarray
                           dB[..., 2], ddB[..., 2], fwd, lat, wheels)
 
 
+def wheel_rims(robot: Robot, B: np.ndarray, dB: np.ndarray) -> np.ndarray:
+    """Fastest wheel rim speed (K, p) [m/s] of each base, ``|v| + |yaw_rate| track / 2``
+    (the larger of ``|v -+ yaw_rate track / 2|``, v the forward speed), from bases (K, p, 3)
+    and their rates dB (or d/ds: then in m/m); 0 for bases that are not diff-drive with a
+    ``track``. The rim speed limit is the base's ``speed`` (the base reaches its top speed
+    with both wheels at their top rim speed: wheel angular speed <= speed / wheel_radius)."""
+    B = np.asarray(B, dtype=float)
+    dB = np.asarray(dB, dtype=float)
+    out = np.zeros(B.shape[:2])
+    for j, base in enumerate(robot.bases):
+        if base.mobility == "diff-drive" and base.track:
+            c, s = np.cos(B[:, j, 2]), np.sin(B[:, j, 2])
+            out[:, j] = np.abs(dB[:, j, 0] * c + dB[:, j, 1] * s) + 0.5 * base.track * np.abs(dB[:, j, 2])
+    return out
+
+
 def winch_angles(robot: Robot, lengths: np.ndarray) -> np.ndarray:
     """Winch drum angles l / drum_radius (K, m) [rad]; NaN for cables without a drum radius."""
     r = np.array([c.drum_radius if c.drum_radius else np.nan for c in robot.cables])

@@ -28,11 +28,13 @@ def check_method(method: str) -> str:
 
 def time_path(scenario: Scenario, path: Path, method: str, duration: float | None = None, dynamic: bool = False,
               limits: JointLimits | None = None, dynamic_margin: float | None = None,
-              source: str = "path") -> tuple[Trajectory, TimingReport, GeometricPath]:
+              source: str = "path", drive: str = "smooth") -> tuple[Trajectory, TimingReport, GeometricPath]:
     """Time ``path`` with ``method`` (cubic | toppra | ruckig). ``duration`` [s]: the total
     time (cubic) or a slower-than-optimal total time (toppra, ruckig); ``dynamic`` adds the
     wrench constraint (toppra only), kept ``dynamic_margin`` inside the available wrench set
-    (default a tenth of the scenario's margin_min)."""
+    (default a tenth of the scenario's margin_min); ``drive`` how diff-drive bases are driven
+    (:data:`planner.timing.geometric.DRIVES`; cubic and toppra: ruckig follows the planned
+    straight edges, stopping at every planned state)."""
     check_method(method)
     if dynamic and method != "toppra":
         raise InputError("dynamic", "", f"the dynamic constraint is a toppra option, not {method}")
@@ -46,7 +48,7 @@ def time_path(scenario: Scenario, path: Path, method: str, duration: float | Non
         geo = polyline_path(scenario, path, source=source)
         traj, rep = ruckig_trajectory(geo, limits, payloads, duration)
     else:
-        geo = build_geometric_path(scenario, path, source=source)
+        geo = build_geometric_path(scenario, path, source=source, drive=drive)
         if method == "cubic":
             from planner.timing.cubic import cubic_trajectory
 

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from planner.model.robot import Robot
-from planner.timing.joint_space import base_kinematics, cable_kinematics, unpack
+from planner.timing.joint_space import base_kinematics, cable_kinematics, unpack, wheel_rims
 from planner.timing.limits import JointLimits
 
 #: motion below this (m/s, rad/s, ...) counts as none for a joint whose limit is 0
@@ -80,7 +80,9 @@ def _worst(values: np.ndarray, limits: np.ndarray, names: list[str], t: np.ndarr
 
 def joint_rates(robot: Robot, X, dX, ddX, dddX=None, t=None):
     """Per kind (velocity, acceleration, jerk) the (K, J) actuator values and their names:
-    cable rates, base horizontal speed norms, yaw rates. Cable jerks are the time gradient
+    cable rates, base horizontal speed norms, yaw rates and the fastest wheel rim speed of
+    each base (:func:`planner.timing.joint_space.wheel_rims`; velocity only: its
+    acceleration and jerk entries are 0 against no limit). Cable jerks are the time gradient
     of the cable accelerations on the samples ``t`` (when dddX and t are given)."""
     n = len(robot.platform.model.pose_coords)
     ck = cable_kinematics(robot, X, dX, ddX)
@@ -89,22 +91,24 @@ def joint_rates(robot: Robot, X, dX, ddX, dddX=None, t=None):
     _, ddB = unpack(ddX, n)
     bk = base_kinematics(robot, B, dB, ddB)
     names = ([f"cable.{c.name}" for c in robot.cables] + [f"base.{b.name}.xy" for b in robot.bases]
-             + [f"base.{b.name}.yaw" for b in robot.bases])
-    vel = np.concatenate([ck.rate, bk.speed, bk.yaw_rate], axis=1)
-    acc = np.concatenate([ck.accel, bk.accel, bk.yaw_accel], axis=1)
+             + [f"base.{b.name}.yaw" for b in robot.bases] + [f"base.{b.name}.wheels" for b in robot.bases])
+    none = np.zeros_like(bk.speed)
+    vel = np.concatenate([ck.rate, bk.speed, bk.yaw_rate, wheel_rims(robot, B, dB)], axis=1)
+    acc = np.concatenate([ck.accel, bk.accel, bk.yaw_accel, none], axis=1)
     jerk = None
     if dddX is not None and t is not None and len(t) > 2:
         _, dddB = unpack(dddX, n)
         cj = np.gradient(ck.accel, t, axis=0)
-        jerk = np.concatenate([cj, np.hypot(dddB[..., 0], dddB[..., 1]), dddB[..., 2]], axis=1)
+        jerk = np.concatenate([cj, np.hypot(dddB[..., 0], dddB[..., 1]), dddB[..., 2], none], axis=1)
     return names, vel, acc, jerk
 
 
 def limit_vectors(limits: JointLimits):
     """(velocity, acceleration, jerk) limit vectors in the order of :func:`joint_rates`."""
-    return (np.concatenate([limits.cable_speed, limits.base_speed, limits.yaw_rate]),
-            np.concatenate([limits.cable_accel, limits.base_accel, limits.yaw_accel]),
-            np.concatenate([limits.cable_jerk, limits.base_jerk, limits.yaw_jerk]))
+    free = np.full(len(limits.base_speed), np.inf)  # wheel rims: limited in speed only
+    return (np.concatenate([limits.cable_speed, limits.base_speed, limits.yaw_rate, limits.base_speed]),
+            np.concatenate([limits.cable_accel, limits.base_accel, limits.yaw_accel, free]),
+            np.concatenate([limits.cable_jerk, limits.base_jerk, limits.yaw_jerk, free]))
 
 
 def limit_use(robot: Robot, limits: JointLimits, state, with_jerk: bool = False):

@@ -7,7 +7,8 @@ dJ/ds and d2J/ds2 by the chain rule: the cable rates are ``dl/ds * sd``). Constr
 grid point s_i, on the path speed sd and acceleration sdd:
 
 * velocity (an upper bound on x = sd^2): ``|dl_i/ds| sd <= cable speed``,
-  ``|d(x, y)_j/ds| sd <= base speed`` (the norm), ``|dyaw_j/ds| sd <= yaw rate``, with the
+  ``|d(x, y)_j/ds| sd <= base speed`` (the norm), ``|dyaw_j/ds| sd <= yaw rate``, a
+  diff-drive base's fastest wheel rim ``(|v'| + |yaw'| track / 2) sd <= base speed``, with the
   rates' largest values over the neighbouring grid intervals (so they hold between grid
   points too, see :class:`VelocityBound`);
 * acceleration (``J'' x + J' u`` with u = sdd, interpolation discretization): cable and
@@ -42,7 +43,7 @@ from toppra.interpolator import AbstractGeometricPath
 from planner.errors import InputError
 from planner.model.robot import Robot
 from planner.timing.geometric import GeometricPath, Piece
-from planner.timing.joint_space import joint_vector
+from planner.timing.joint_space import joint_vector, wheel_rims
 from planner.timing.limits import JointLimits
 from planner.timing.report import TimingReport, limit_use
 from planner.timing.trajectory import PathTimedPiece, Trajectory
@@ -97,7 +98,8 @@ class JointPath(AbstractGeometricPath):
 
 
 class VelocityBound(LinearConstraint):
-    """Upper bound on sd^2 from the cable, base-speed (norm) and yaw-rate limits.
+    """Upper bound on sd^2 from the cable, base-speed (norm), yaw-rate and wheel-rim
+    (:func:`planner.timing.joint_space.wheel_rims`, at most the base speed) limits.
 
     At grid point i the joint rates |dJ/ds| are taken as their largest value over the two
     neighbouring grid intervals (``SUB`` samples each): with toppra's constant path
@@ -111,23 +113,25 @@ class VelocityBound(LinearConstraint):
         super().__init__()
         self.robot, self.limits, self.piece = robot, limits, piece
         self.dof = robot.m + 3 * robot.p
-        self._format_string = "    velocity limits (cables, base speed norms, yaw rates)\n"
+        self._format_string = "    velocity limits (cables, base speed norms, yaw rates, wheel rims)\n"
 
     def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
         g = np.asarray(gridpoints, dtype=float)
         f = np.arange(self.SUB + 1) / self.SUB
         s = np.r_[(g[:-1, None] + f[None, :-1] * np.diff(g)[:, None]).ravel(), g[-1]]
-        _, d, _ = joint_vector(self.robot, self.piece(s, 0), self.piece(s, 1))
+        J, d, _ = joint_vector(self.robot, self.piece(s, 0), self.piece(s, 1))
         m, p = self.robot.m, self.robot.p
         B = d[:, m:].reshape(len(s), p, 3)
-        rates = np.concatenate([np.abs(d[:, :m]), np.hypot(B[..., 0], B[..., 1]), np.abs(B[..., 2])], axis=1)
+        rims = wheel_rims(self.robot, J[:, m:].reshape(len(s), p, 3), B)
+        rates = np.concatenate([np.abs(d[:, :m]), np.hypot(B[..., 0], B[..., 1]), np.abs(B[..., 2]), rims], axis=1)
         N = len(g) - 1
         per = np.maximum.reduceat(rates[:-1], np.arange(0, N * self.SUB, self.SUB), axis=0)  # (N, J) per interval
         per = np.maximum(per, np.maximum(rates[:-1:self.SUB], rates[self.SUB::self.SUB]))
         win = np.empty((N + 1, rates.shape[1]))
         win[0], win[N] = per[0], per[N - 1]
         win[1:N] = np.maximum(per[:-1], per[1:])
-        lim = np.concatenate([self.limits.cable_speed, self.limits.base_speed, self.limits.yaw_rate])
+        lim = np.concatenate([self.limits.cable_speed, self.limits.base_speed, self.limits.yaw_rate,
+                              self.limits.base_speed])
         with np.errstate(divide="ignore", invalid="ignore"):
             bound = np.where(win > 1e-12, lim[None, :] / win, np.inf)
         x_hi = np.minimum(np.min(bound, axis=1) ** 2, 1e8)

@@ -35,7 +35,11 @@ Checks (kind names as printed):
 * ``margin``: capacity margin of the scenario's required wrench set >= margin_min;
 * ``collision``: no contact with the real obstacles, no base closer than d_min;
 * ``nonholonomic``: diff-drive bases do not move sideways (lateral speed within
-  ``lateral`` m/s plus 1 % of the base's speed limit).
+  ``lateral`` m/s plus 1 % of the base's speed limit); their fastest wheel rim speed
+  ``|v| + |yaw rate| track / 2`` (v the forward speed) is a ``velocity`` check against the
+  base's speed (both wheels at their top rim speed give the top speed);
+* ``x_only``: x-only bases move along their own x axis only (lateral speed as above, yaw
+  rate within ``lateral`` rad/s).
 """
 
 from __future__ import annotations
@@ -249,6 +253,26 @@ def verify_trajectory(scenario: Scenario, traj: ExportedTrajectory, options: Ver
         tol = o.lateral + 1e-2 * lim.base_speed[dd]
         viol += group("nonholonomic", [f"base {bnames[j]}" for j in dd], tf, lat > tol, lat, tol,
                       "a differential-drive base moves sideways")
+        worst["lateral"] = float(lat.max(initial=0.0))
+    # wheel rims: |v| + |yaw rate| track / 2 within the base speed (both wheels at top rim speed)
+    wheeled = [j for j in dd if robot.bases[j].track]
+    if wheeled:
+        c, s = np.cos(B[..., 2]), np.sin(B[..., 2])
+        half = np.array([0.5 * robot.bases[j].track for j in wheeled])
+        rim = np.abs(dB[..., 0] * c + dB[..., 1] * s)[:, wheeled] + np.abs(dB[..., 2])[:, wheeled] * half
+        viol += limit_check("velocity", [f"base {bnames[j]} wheel rim" for j in wheeled], rim,
+                            lim.base_speed[wheeled], o.rel_velocity)
+    # x-only bases: along their own x axis only (no sideways motion, no turning)
+    xo = [j for j, b in enumerate(robot.bases) if b.mobility == "x-only"]
+    if xo:
+        c, s = np.cos(B[..., 2]), np.sin(B[..., 2])
+        lat = np.abs(-dB[..., 0] * s + dB[..., 1] * c)[:, xo]
+        tol = o.lateral + 1e-2 * lim.base_speed[xo]
+        viol += group("x_only", [f"base {bnames[j]}" for j in xo], tf, lat > tol, lat, tol,
+                      "an x-only base moves off its x axis")
+        turn = np.abs(dB[..., 2])[:, xo]
+        viol += group("x_only", [f"base {bnames[j]} yaw rate" for j in xo], tf, turn > o.lateral, turn, o.lateral,
+                      "an x-only base turns")
 
     # ---- exported tensions at the samples: limits, equilibrium, base stability
     K = len(t)

@@ -10,7 +10,7 @@ import numpy as np
 @dataclass(frozen=True)
 class Violation:
     """``kind`` (velocity, acceleration, cable_length, tension, equilibrium, zmp, sliding,
-    lift_off, wrench, margin, collision, nonholonomic, consistency), ``item`` (joint, base,
+    lift_off, wrench, margin, collision, nonholonomic, x_only, consistency), ``item`` (joint, base,
     cable or contact pair), the interval ``t_start``..``t_end`` [s] where it holds, the
     worst ``value`` against ``limit`` at ``t_worst``, and a ``detail``."""
 

@@ -13,7 +13,7 @@ from planner.collision.world import CollisionWorld
 from planner.errors import InputError
 from planner.model.config import Configuration
 from planner.planning.validity import ValidityChecker
-from planner.timing.geometric import build_geometric_path, heading_splits, polyline_path
+from planner.timing.geometric import BLEND, build_geometric_path, heading_splits, polyline_path
 from planner.timing.joint_space import base_kinematics, pack, unpack
 from timing_cases import rrt_path, scenario
 
@@ -28,13 +28,25 @@ def _all_samples(piece, k=400):
     return s, piece(s), piece(s, 1)
 
 
-def test_passes_through_every_planned_state(geo):
+def _closest_to_planned_states(g):
+    """Per planned state, the least largest-coordinate distance of the curve's knots to it
+    (platform and base x, y: the yaw of aligned bases is their heading)."""
     n = 3
     X = pack(np.array([s.platform for s in rrt_path().states]), np.array([s.bases for s in rrt_path().states]))
-    pts = np.vstack([pc(pc.knots()) for pc in geo.pieces])
-    for x in X:  # yaw of aligned bases differs (the heading): compare platform and base x, y
-        cols = np.r_[np.arange(n), n + np.ravel([[3 * j, 3 * j + 1] for j in range(4)])]
-        assert np.min(np.abs(pts[:, cols] - x[cols]).max(axis=1)) < 1e-9
+    pts = np.vstack([pc(pc.knots()) for pc in g.pieces])
+    cols = np.r_[np.arange(n), n + np.ravel([[3 * j, 3 * j + 1] for j in range(4)])]
+    return np.array([np.min(np.abs(pts[:, cols] - x[cols]).max(axis=1)) for x in X])
+
+
+def test_stop_and_turn_passes_through_every_planned_state():
+    assert _closest_to_planned_states(build_geometric_path(scenario(), rrt_path(), drive="stop")).max() < 1e-9
+
+
+def test_smooth_runs_pass_through_every_stop_and_near_every_planned_state(geo):
+    d = _closest_to_planned_states(geo)
+    assert d[geo.splits].max() < 1e-9  # the robot rests exactly where it stops
+    assert d.max() <= BLEND  # corners are cut by less than the blend's half-width
+    assert d.max() > 1e-3  # (and they are cut: the curve does not stop at every corner)
 
 
 def test_pieces_are_continuous_and_start_at_the_start(geo):

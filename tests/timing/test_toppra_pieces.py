@@ -1,7 +1,8 @@
 """toppra pieces keep every velocity and acceleration limit at the dense check times, not
 only within the verifier's 0.1 % tolerance: on the iterative planner's MoPICK path (141
 rest-to-rest pieces, many of them a few centimetres long) the grid refinement alone left
-five pieces up to 0.13 % over, which the exported file then failed verification on."""
+five pieces up to 0.13 % over, which the exported file then failed verification on. Both
+ways of driving the diff-drive bases (stop and turn; smooth runs with wheel-rim limits)."""
 
 from __future__ import annotations
 
@@ -18,18 +19,19 @@ from planner.timing.toppra_param import solve_refined
 from planner.timing.trajectory import Trajectory
 
 
-@pytest.fixture(scope="module")
-def pieces():
+@pytest.fixture(scope="module", params=["stop", "smooth"])
+def pieces(request):
     sc = load_scenario("mopick_iterative")
     path = plan_scenario(sc, "iterative", None, 1)
     assert path.ok, path.reason
-    return sc, build_geometric_path(sc, path)
+    return sc, build_geometric_path(sc, path, drive=request.param), request.param
 
 
 def test_every_toppra_piece_within_its_limits_at_the_dense_times(pieces):
-    sc, geo = pieces
+    sc, geo, drive = pieces
     robot, lim, pay = sc.robot, default_limits(sc.robot), sc.payloads()
-    assert len(geo.pieces) > 100
+    # stop and turn: the many short pieces of the regression; smooth: a few long runs
+    assert len(geo.pieces) > 100 if drive == "stop" else len(geo.pieces) < 100
     worst = 0.0
     t0 = time.perf_counter()
     for k, piece in enumerate(geo.pieces):

@@ -1,6 +1,7 @@
 """The verifier: every exported trajectory passes; injected faults (a shortened duration,
 a moved obstacle, corrupted columns, tipping tensions, a sideways diff-drive motion, a
-stricter margin) are caught with their time and kind; its kernels are checked against
+stricter margin, wheel rims too fast, x-only bases off their axis) are caught with their
+time and kind; its kernels are checked against
 scipy and the project's own."""
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from documented import documented_fields  # noqa: E402
 from planner.cli import time_cmd, verify_cmd  # noqa: E402
 from planner.exporters import load_trajectory  # noqa: E402
 from planner.exporters.writers import write_all  # noqa: E402
+from planner.model.variants import mobility_variant  # noqa: E402
 from planner.statics.base_stability import normalized_zmp as project_normalized_zmp  # noqa: E402
 from planner.timing.geometric import build_geometric_path  # noqa: E402
 from planner.timing.limits import default_limits  # noqa: E402
@@ -157,6 +159,31 @@ def test_sideways_diff_drive_motion_is_caught(tmp_path):
     f = write_all(sc.robot, sample_trajectory(sc, traj, 50.0), {}, tmp_path)
     rep = verify_file(f["json"], sc, VerifyOptions(wrench=False, collisions=False))
     assert "nonholonomic" in _kinds(rep)
+    xo = mobility_variant(sc.robot, "x-only")  # the same motion by x-only bases: off their x axis
+    rep = verify_file(f["json"], dataclasses.replace(sc, robot=xo), VerifyOptions(wrench=False, collisions=False))
+    assert any(v.kind == "x_only" and not v.item.endswith("yaw rate") for v in rep.violations)
+
+
+def test_wheel_rims_and_x_only_bases_are_checked():
+    """The smooth toppra export turns the diff-drive bases while they drive: it passes with
+    MoPICK's wheels, fails with a track so wide that a turning wheel's rim outruns the base
+    speed, and fails for x-only bases (they turn and leave their x axis); holonomic bases
+    have neither check."""
+    sc = scenario()
+    f = _json()
+    quick = VerifyOptions(wrench=False, collisions=False)
+    wide = dataclasses.replace(sc.robot, bases=tuple(dataclasses.replace(b, track=2.0) for b in sc.robot.bases))
+    rep = verify_trajectory(dataclasses.replace(sc, robot=wide), load_trajectory(f, wide), quick)
+    rims = [v for v in rep.violations if v.kind == "velocity" and "wheel rim" in v.item]
+    assert rims and all(v.value > v.limit for v in rims)
+    ok = verify_trajectory(sc, load_trajectory(f, sc.robot), quick)
+    assert ok.ok and ok.worst["lateral"] < 0.01 * 0.3
+    for mob, caught in (("x-only", True), ("holonomic", False)):
+        r = mobility_variant(sc.robot, mob)
+        rep = verify_trajectory(dataclasses.replace(sc, robot=r), load_trajectory(f, r), quick)
+        assert ("x_only" in _kinds(rep)) == caught and "nonholonomic" not in _kinds(rep)
+        if caught:  # they turn (the sideways case: test_sideways_diff_drive_motion_is_caught)
+            assert any(v.item.endswith("yaw rate") for v in rep.violations if v.kind == "x_only")
 
 
 def test_cli_verify_ok_and_bad_input(tmp_path):
