@@ -23,6 +23,10 @@ def register(sub) -> None:
                    help="total time [s]: cubic over exactly this time; toppra/ruckig slowed down to it (default: fastest)")
     p.add_argument("--dynamic", action="store_true",
                    help="toppra: keep the wrench required by weight and acceleration inside the available wrench set")
+    p.add_argument("--drive", choices=["smooth", "stop"], default="smooth",
+                   help="cubic/toppra: diff-drive bases follow blended corners with their heading along the "
+                   "travel, stopping only at picks, places and reversals (smooth, default), or stop and turn at "
+                   "every corner beyond 15 deg (stop, the method before issue 17)")
     p.add_argument("--rate", type=float, default=100.0, metavar="HZ", help="export rate (default 100 Hz)")
     p.add_argument("--scenario", default=None, metavar="FILE",
                    help="scenario file or name (default: the scenario file mcdpr plan recorded in the path, "
@@ -90,7 +94,8 @@ def run(args) -> int:
     path = load_path(args.path)
     sc = resolve_scenario(path, args.scenario, args.path)
     rep = time_and_export(sc, path, args.method, args.out, rate=args.rate, duration=args.duration,
-                          dynamic=args.dynamic, force=args.force, figures=args.figures, effort=args.effort)
+                          dynamic=args.dynamic, force=args.force, figures=args.figures, effort=args.effort,
+                          drive=args.drive)
     print(f"{sc.name}: {rep.message}")
     if not rep.ok:
         for line in rep.verification.lines(20):

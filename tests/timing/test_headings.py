@@ -190,3 +190,19 @@ def test_smooth_drive_stops_only_at_task_stops_and_reversals():
     rev = {i for j in range(4) for i in reversal_indices(X[:, 3 + 3 * j:5 + 3 * j])}
     assert set(g.splits) == {0, len(X) - 1} | rev
     assert len(build_geometric_path(sc, rrt_path(), validate=False, drive="stop").splits) > len(g.splits)
+
+
+def test_cli_time_drive_stop_is_the_old_method_and_recorded(tmp_path):
+    import json
+
+    from planner.cli import time_cmd
+    from timing_cases import cli, exported, path_file
+
+    rc, out, err = cli(time_cmd, ["time", str(path_file()), "--method", "toppra", "--drive", "stop", "--rate", "50",
+                                  "--out", str(tmp_path / "stop")])
+    assert rc == 0, out + err
+    stop = json.loads((tmp_path / "stop" / "trajectory.json").read_text())["metadata"]
+    smooth = json.loads(Path(exported("toppra").files["json"]).read_text())["metadata"]
+    assert (stop["parametrization"]["drive"], smooth["parametrization"]["drive"]) == ("stop", "smooth")
+    assert stop["parametrization"]["pieces"] > smooth["parametrization"]["pieces"]
+    assert stop["duration"] > smooth["duration"]
