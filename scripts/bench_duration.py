@@ -12,7 +12,9 @@ RRTConnect ``--ompl-time`` s per segment). Per case:
 * ``today``: the same plan, ``drive="stop"`` (stop and turn beyond 15 deg);
 * ``holonomic``: the scenario with the robot's diff-drive bases made holonomic
   (:func:`planner.model.variants.mobility_variant`), planned again with the same planner and
-  seed, toppra timing (identical for both drives: nothing to align).
+  seed, toppra timing (identical for both drives: nothing to align);
+* ``same-path``: the diff-drive plan timed for the holonomic robot (what the timing loses
+  to the wheels alone, without the planners' different paths).
 
 Every timing is sampled at 100 Hz and verified with the check ``mcdpr verify`` makes of the
 exported JSON (:func:`planner.pipeline.time_and_verify`); ``pieces`` counts the
@@ -38,7 +40,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-VARIANTS = ("diff-drive", "today", "holonomic")
+VARIANTS = ("diff-drive", "today", "holonomic", "same-path")
 SCENARIOS = {"mopick_test": "transcription", "mopick_experiment": "transcription", "mopick_iterative": "iterative"}
 TARGET = 1.2
 
@@ -86,7 +88,7 @@ def _holonomic(sc):
 def _rows(case: str, planner: str, plans: dict, timings: dict) -> list[dict]:
     rows = []
     for var in VARIANTS:
-        src = "holonomic" if var == "holonomic" else "diff-drive"
+        src = "holonomic" if var == "holonomic" else "diff-drive"  # (same-path: the diff-drive plan)
         ok, plan_time = plans[src]
         base = {"case": case, "variant": var, "planner": planner, "planned": ok, "plan_time_s": plan_time}
         rows.append({**base, **(timings.get(var) or {"duration": None, "pieces": None, "verified": False,
@@ -102,9 +104,10 @@ def run_scenario(case: str, scenario, planner: str, budget, seed: int) -> list[d
     timings, plans = {}, {}
     p, pt = _plan(sc, planner, budget, seed)
     plans["diff-drive"] = (bool(p.ok), pt)
+    sh = _holonomic(sc)
     if p.ok:
         timings["diff-drive"], timings["today"] = _timings(sc, p, ("smooth", "stop"))
-    sh = _holonomic(sc)
+        timings["same-path"] = _timings(sh, p, ("smooth",))[0]
     ph, pt = _plan(sh, planner, budget, seed)
     plans["holonomic"] = (bool(ph.ok), pt)
     if ph.ok:
@@ -130,13 +133,16 @@ def run_job(case: str, name: str) -> list[dict]:
             plans[src][1] += pt
             if not p.ok:
                 plans[src][0] = False
-                for v in (("diff-drive", "today") if src == "diff-drive" else ("holonomic",)):
+                for v in (("diff-drive", "today", "same-path") if src == "diff-drive" else ("holonomic",)):
                     tot[v]["verified"] = False
                     tot[v]["reason"] += f"task {task.index + 1} not planned; "
                 continue
-            drives = ("smooth", "stop") if src == "diff-drive" else ("smooth",)
+            runs = _timings(sub, p, ("smooth", "stop")) if src == "diff-drive" else _timings(sub, p, ("smooth",))
             names = ("diff-drive", "today") if src == "diff-drive" else ("holonomic",)
-            for v, r in zip(names, _timings(sub, p, drives)):
+            if src == "diff-drive":
+                runs.append(_timings(dataclasses.replace(sub, robot=_holonomic(sub).robot), p, ("smooth",))[0])
+                names += ("same-path",)
+            for v, r in zip(names, runs):
                 t = tot[v]
                 t["time_s"] += r["time_s"]
                 if r["duration"] is None:
@@ -172,14 +178,15 @@ def summarise(rows: list[dict]) -> list[dict]:
         by.setdefault(r["case"], {})[r["variant"]] = r
     out = []
     for case, v in by.items():
-        d, t, h = (v.get(k, {}) for k in VARIANTS)
+        d, t, h, sp = (v.get(k, {}) for k in VARIANTS)
         out.append({"case": case, "planner": d.get("planner"),
                     **{f"{k}_duration": v.get(k, {}).get("duration") for k in VARIANTS},
                     **{f"{k}_pieces": v.get(k, {}).get("pieces") for k in VARIANTS},
                     **{f"{k}_verified": v.get(k, {}).get("verified") for k in VARIANTS},
                     "ratio_diff_drive_holonomic": _ratio(d.get("duration"), h.get("duration")),
                     "ratio_today_holonomic": _ratio(t.get("duration"), h.get("duration")),
-                    "ratio_diff_drive_today": _ratio(d.get("duration"), t.get("duration"))})
+                    "ratio_diff_drive_today": _ratio(d.get("duration"), t.get("duration")),
+                    "ratio_diff_drive_same_path": _ratio(d.get("duration"), sp.get("duration"))})
     return out
 
 
@@ -209,19 +216,25 @@ def write_outputs(out: Path, rows: list[dict], summary: list[dict], command: str
             "with the check `mcdpr verify` makes of the exported JSON. `diff-drive`: the shipped robot's plan with "
             "smooth base curves (`drive=\"smooth\"`); `today`: the same plan, stop and turn beyond 15 deg "
             "(`drive=\"stop\"`); `holonomic`: the robot with holonomic bases, planned again (same planner and "
-            "seed). Durations in s, pieces = rest-to-rest motions, ✓ = verified.", "",
-            "| case | planner | diff-drive | today | holonomic | diff-drive / holonomic | today / holonomic |",
-            "|---|---|---|---|---|---|---|"]
+            "seed); `same path`: the diff-drive plan timed for the holonomic robot. Durations in s, pieces = "
+            "rest-to-rest motions, ✓ = verified.", "",
+            "| case | planner | diff-drive | today | holonomic | same path, holonomic | diff-drive / holonomic | "
+            "today / holonomic | diff-drive / same path |",
+            "|---|---|---|---|---|---|---|---|---|"]
     def cell(x, k):
         pieces = "-" if x[f"{k}_pieces"] is None else x[f"{k}_pieces"]
         return f"{_f(x[f'{k}_duration'])} s, {pieces} {'✓' if x[f'{k}_verified'] else '✗'}"
 
     for x in summary:
         buf.append(f"| {x['case']} | {x['planner']} | {cell(x, 'diff-drive')} | {cell(x, 'today')} | {cell(x, 'holonomic')} | "
-                   f"{_f(x['ratio_diff_drive_holonomic'], '.3f')} | {_f(x['ratio_today_holonomic'], '.3f')} |")
+                   f"{cell(x, 'same-path')} | {_f(x['ratio_diff_drive_holonomic'], '.3f')} | "
+                   f"{_f(x['ratio_today_holonomic'], '.3f')} | {_f(x['ratio_diff_drive_same_path'], '.3f')} |")
+    sp = [x["ratio_diff_drive_same_path"] for x in summary if x["ratio_diff_drive_same_path"] is not None]
+    sp_met = [r for r in sp if r <= TARGET]
     buf += ["", f"Target diff-drive / holonomic <= {TARGET}: met on **{len(met)} of {len(ok_ratios)}** cases with both "
-            f"timings (largest ratio {_f(max(ok_ratios, default=None), '.3f')}). Verified trajectories lost "
-            f"against today: {', '.join(lost) if lost else 'none'}.", ""]
+            f"timings (largest ratio {_f(max(ok_ratios, default=None), '.3f')}); against the same path timed for "
+            f"holonomic bases on {len(sp_met)} of {len(sp)} (largest {_f(max(sp, default=None), '.3f')}). Verified "
+            f"trajectories lost against today: {', '.join(lost) if lost else 'none'}.", ""]
     fails = [r for r in rows if r.get("reason")]
     if fails:
         buf += ["Not verified or not timed:", ""] + [f"- {r['case']} {r['variant']}: {r['reason'][:300]}" for r in fails]
@@ -238,14 +251,15 @@ def write_outputs(out: Path, rows: list[dict], summary: list[dict], command: str
     cases = [x["case"] for x in summary]
     fig, ax = plt.subplots(figsize=(max(6.0, 0.45 * len(cases) + 2), 4.2))
     xs = np.arange(len(cases))
-    for k, (key, lab) in enumerate((("ratio_today_holonomic", "today (stop and turn)"),
-                                     ("ratio_diff_drive_holonomic", "diff-drive, smooth"))):
+    for k, (key, lab) in enumerate((("ratio_today_holonomic", "today (stop and turn) / holonomic"),
+                                     ("ratio_diff_drive_holonomic", "diff-drive, smooth / holonomic"),
+                                     ("ratio_diff_drive_same_path", "diff-drive, smooth / same path holonomic"))):
         vals = [np.nan if x[key] is None else x[key] for x in summary]
-        ax.bar(xs + (k - 0.5) * 0.38, vals, 0.38, label=lab)
+        ax.bar(xs + (k - 1) * 0.28, vals, 0.28, label=lab)
     ax.axhline(TARGET, color="k", ls="--", lw=1, label=f"target {TARGET}x")
     ax.axhline(1.0, color="0.5", lw=0.8)
     ax.set_xticks(xs, cases, rotation=60, ha="right", fontsize=8)
-    ax.set_ylabel("duration / holonomic duration")
+    ax.set_ylabel("duration ratio")
     ax.set_title("Exported trajectory duration against the same robot with holonomic bases")
     ax.legend(fontsize=8)
     fig.tight_layout()

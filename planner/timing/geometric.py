@@ -22,10 +22,14 @@ Built from a planner's path (its states, straight edges between them) in four st
 
    * ``smooth`` (default, issue 17): the robot stops only at the task's stops and where an
      aligned base reverses (its direction of travel turns by more than 90 deg between two
-     moving edges: :func:`planner.timing.headings.reversal_indices`). Each run's corners
+     moving edges: :func:`planner.timing.headings.reversal_indices`), after partial
+     shortcuts of single bases have removed the reversals they can
+     (:func:`planner.timing.base_shortcut.straighten_bases`: a base's positions replaced by a
+     straight line where every changed edge passes the planners' own edge check; with
+     ``validate`` only). Each run's corners
      are blended into curvature-continuous curves (:func:`planner.timing.headings.blend_corners`,
-     half-width ``blend``, 0.3 m by default, MoPICK's turn radius at top speed and yaw
-     rate); each aligned base follows its curve with its heading along the travel and
+     half-width ``blend``, by default the bases' turn radius at top speed and yaw rate,
+     0.3 m for MoPICK: :func:`default_blend`); each aligned base follows its curve with its heading along the travel and
      turns on the spot only where it stands while the rest of the robot moves
      (:func:`planner.timing.headings.heading_profile`); a turn piece (the bases turn on the
      spot, nothing else moves) comes before a run only where a base moves from its start
@@ -94,9 +98,9 @@ FINE = RESOLUTION
 #: travel, stops only at task stops and reversals) or ``stop`` (stop and turn at every
 #: corner beyond ``corner_angle``, the method before issue 17)
 DRIVES = ("smooth", "stop")
-#: half-width [m] of the corner blend of a run (``smooth``); halved on a run that fails the
-#: validity check, down to 0 (the spline through the densified knots) before the robot stops
-BLEND = 0.3
+#: number of blend half-widths tried on a run (``smooth``): the robot's turn radius
+#: (:func:`default_blend`), halved on a run that fails the validity check, the last 0 (the
+#: spline through the densified knots) before the robot stops
 BLEND_LEVELS = 4
 #: spacing [m] of the blended curve's knots (at most; also at most a tenth of the blend width)
 BLEND_STEP = 0.02
@@ -373,6 +377,14 @@ def _run_piece(robot, V, seg, step, aligned, yaws, payloads) -> tuple[list[Piece
     return out, new_yaws
 
 
+def default_blend(robot: Robot, aligned: tuple[int, ...]) -> float:
+    """Default blend half-width [m]: the largest turn radius ``speed / yaw_rate`` of the
+    aligned bases (a base at top speed and top yaw rate turns on a circle that size; MoPICK:
+    0.3 m / s over 1 rad/s = 0.3 m); 0 without aligned bases."""
+    r = [robot.bases[j].speed / robot.bases[j].yaw_rate for j in aligned if robot.bases[j].yaw_rate > 0]
+    return float(max(r, default=0.0))
+
+
 def blend_widths(blend: float) -> tuple[float, ...]:
     """The blend half-widths [m] tried on a run, widest first, ending with 0."""
     if not blend > 0:
@@ -439,10 +451,10 @@ def smooth_splits(robot: Robot, X: np.ndarray, aligned: tuple[int, ...]) -> list
 
 def build_geometric_path(scenario: Scenario, path: Path, step: float = STEP, validate: bool = True,
                          align_heading: bool = True, corner_angle: float = CORNER_ANGLE, max_rounds: int = 200,
-                         source: str = "path", drive: str = "smooth", blend: float = BLEND) -> GeometricPath:
+                         source: str = "path", drive: str = "smooth", blend: float | None = None) -> GeometricPath:
     """The smooth rest-to-rest pieces of ``path`` (see the module docstring). ``drive``
     (:data:`DRIVES`): ``smooth`` drives aligned diff-drive bases along blended corners
-    (half-width ``blend`` [m]) without stopping, ``stop`` stops and turns them at every
+    (half-width ``blend`` [m], default :func:`default_blend`) without stopping, ``stop`` stops and turns them at every
     corner beyond ``corner_angle`` [rad]; a robot without aligned bases is timed the same
     either way (the spline through the densified knots, stops at the task's stops only)."""
     if not step > 0:
@@ -455,7 +467,12 @@ def build_geometric_path(scenario: Scenario, path: Path, step: float = STEP, val
     payloads = scenario.payloads()
     aligned = aligned_bases(robot) if align_heading else ()
     smooth = drive == "smooth" and bool(aligned)
-    widths = blend_widths(blend) if smooth else None
+    widths = blend_widths(default_blend(robot, aligned) if blend is None else blend) if smooth else None
+    if smooth and validate:  # fewer reversals: partial shortcuts of single bases, checked as planned
+        from planner.timing.base_shortcut import straighten_bases
+
+        s_planned = np.concatenate([[0.0], np.cumsum(displacement(robot, np.diff(X, axis=0)))])
+        X = straighten_bases(scenario, X, seg, stop_indices(scenario, seg), aligned, s_planned)
     extra = smooth_splits(robot, X, aligned) if smooth else heading_splits(robot, X, aligned, corner_angle)
     splits = sorted(set(stop_indices(scenario, seg)) | set(extra))
     from planner.checks.configs import ConfigChecks

@@ -27,7 +27,7 @@ acceleration limits (``SAFETY_V``, ``SAFETY_A``: room for the variation between 
 the result is checked on every grid interval and, where a limit is still exceeded, those
 intervals are bisected and the piece solved again (up to ``REFINE`` rounds), then, if
 needed, the limits reduced by the excess and, as a last resort, the piece slowed down
-uniformly in time, so that no limit is exceeded at the dense check times.
+uniformly in time, so that no limit is exceeded at check times ``CHECK_DT`` (0.5 ms) apart.
 """
 
 from __future__ import annotations
@@ -55,6 +55,10 @@ REFINE = 3
 #: limits also hold between its grid points (where they are not enforced) without re-solving
 SAFETY_V = 0.999
 SAFETY_A = 0.97
+#: spacing [s] of the final limit check of a solved piece: a diff-drive base's yaw
+#: acceleration along a blended curve can peak between checks 2 ms apart by more than the
+#: verifier's 0.1 % (a 100 Hz sample of a generated room's export did, by 0.12 %)
+CHECK_DT = 5e-4
 #: octagon: 8 directions, bound scaled by cos(pi / 8) so the polygon lies inside the circle
 OCTAGON = np.array([[np.cos(a), np.sin(a)] for a in np.arange(8) * np.pi / 4])
 OCT_SCALE = np.cos(np.pi / 8)
@@ -338,7 +342,7 @@ def solve_refined(robot: Robot, piece: Piece, limits: JointLimits, payloads, dyn
 
     def use(tp):
         one = Trajectory(robot, "toppra", [tp], payloads, limits)
-        v, a, _ = limit_use(robot, limits, one.evaluate(one.dense_times()))
+        v, a, _ = limit_use(robot, limits, one.evaluate(one.dense_times(dt=CHECK_DT)))
         return v.ratio, a.ratio
 
     rv, ra = use(tp)

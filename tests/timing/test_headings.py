@@ -206,3 +206,33 @@ def test_cli_time_drive_stop_is_the_old_method_and_recorded(tmp_path):
     assert (stop["parametrization"]["drive"], smooth["parametrization"]["drive"]) == ("stop", "smooth")
     assert stop["parametrization"]["pieces"] > smooth["parametrization"]["pieces"]
     assert stop["duration"] > smooth["duration"]
+
+
+def test_straighten_bases_removes_a_reversal_with_valid_edges_only():
+    """A base that drives +x, backs up and drives on: the partial shortcut straightens it;
+    the stops, the other bases, the platform and every yaw stay as planned, and every edge
+    passes the planners' own edge check."""
+    from planner.model.config import Configuration
+    from planner.planning.validity import ValidityChecker
+    from planner.timing.base_shortcut import straighten_bases
+    from planner.timing.geometric import displacement
+
+    sc = scenario()
+    x0 = pack(np.asarray(sc.start.platform)[None], np.asarray(sc.start.bases)[None])[0]
+    X = np.repeat(x0[None], 5, axis=0)
+    X[:, 3] += [0.0, 0.3, 0.2, 0.5, 0.6]  # base M1: forward, back, forward (reversals at 1 and 2)
+    X[:, 0] += np.linspace(0.0, 0.2, 5)  # the platform moves along
+    seg = np.zeros(5, dtype=int)
+    s = np.concatenate([[0.0], np.cumsum(displacement(sc.robot, np.diff(X, axis=0)))])
+    assert reversal_indices(X[:, 3:5]) == [1, 2]
+    Y = straighten_bases(sc, X, seg, [0, 4], (0, 1, 2, 3), s)
+    assert reversal_indices(Y[:, 3:5]) == []
+    np.testing.assert_array_equal(Y[[0, 4]], X[[0, 4]])
+    other = np.setdiff1d(np.arange(X.shape[1]), [3, 4])
+    np.testing.assert_array_equal(Y[:, other], X[:, other])
+    ch = ValidityChecker(sc, 0.0)
+
+    def c(x):
+        return Configuration(x[:3], x[3:].reshape(-1, 3))
+
+    assert all(ch.motion(c(Y[i]), c(Y[i + 1])) for i in range(4))

@@ -13,7 +13,7 @@ from planner.collision.world import CollisionWorld
 from planner.errors import InputError
 from planner.model.config import Configuration
 from planner.planning.validity import ValidityChecker
-from planner.timing.geometric import BLEND, build_geometric_path, heading_splits, polyline_path
+from planner.timing.geometric import build_geometric_path, default_blend, heading_splits, polyline_path
 from planner.timing.joint_space import base_kinematics, pack, unpack
 from timing_cases import rrt_path, scenario
 
@@ -45,7 +45,7 @@ def test_stop_and_turn_passes_through_every_planned_state():
 def test_smooth_runs_pass_through_every_stop_and_near_every_planned_state(geo):
     d = _closest_to_planned_states(geo)
     assert d[geo.splits].max() < 1e-9  # the robot rests exactly where it stops
-    assert d.max() <= BLEND  # corners are cut by less than the blend's half-width
+    assert d.max() <= default_blend(scenario().robot, geo.aligned)  # corners are cut by less than the blend's half-width
     assert d.max() > 1e-3  # (and they are cut: the curve does not stop at every corner)
 
 
