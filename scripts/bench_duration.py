@@ -239,8 +239,7 @@ def write_outputs(out: Path, rows: list[dict], summary: list[dict], command: str
     if fails:
         buf += ["Not verified or not timed:", ""] + [f"- {r['case']} {r['variant']}: {r['reason'][:300]}" for r in fails]
     write_text_atomic(out / "summary.md", "\n".join(buf) + "\n")
-    write_text_atomic(out / "summary.json", json.dumps({"format": "mcdpr-duration-bench", "version": 1,
-                                                         "command": command, "wall_time_s": wall, "target": TARGET,
+    write_text_atomic(out / "summary.json", json.dumps({"command": command, "wall_time_s": wall, "target": TARGET,
                                                          "cases": summary, "runs": rows}, indent=1))
     import matplotlib
 

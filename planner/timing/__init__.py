@@ -7,6 +7,8 @@ Modules, one job each:
   wheels, winches);
 * :mod:`.dynamics` - the wrench the cables supply to a moving platform;
 * :mod:`.geometric` - the smooth, validated rest-to-rest pieces a method follows;
+  :mod:`.headings` - blended base curves and diff-drive headings along them;
+  :mod:`.base_shortcut` - partial shortcuts of single bases (fewer reversals);
 * :mod:`.trajectory` - timed pieces and their evaluation; :mod:`.scaling` - uniform slow-down;
 * :mod:`.cubic`, :mod:`.toppra_param`, :mod:`.ruckig_param` - the three parametrizations;
 * :mod:`.report` - duration and the largest velocity/acceleration/jerk against the limits;

@@ -27,7 +27,8 @@ acceleration limits (``SAFETY_V``, ``SAFETY_A``: room for the variation between 
 the result is checked on every grid interval and, where a limit is still exceeded, those
 intervals are bisected and the piece solved again (up to ``REFINE`` rounds), then, if
 needed, the limits reduced by the excess and, as a last resort, the piece slowed down
-uniformly in time, so that no limit is exceeded at check times ``CHECK_DT`` (0.5 ms) apart.
+uniformly in time, so that no limit is exceeded at the dense check times and at times
+``CHECK_DT`` (0.5 ms) apart.
 """
 
 from __future__ import annotations
@@ -342,7 +343,8 @@ def solve_refined(robot: Robot, piece: Piece, limits: JointLimits, payloads, dyn
 
     def use(tp):
         one = Trajectory(robot, "toppra", [tp], payloads, limits)
-        v, a, _ = limit_use(robot, limits, one.evaluate(one.dense_times(dt=CHECK_DT)))
+        times = np.union1d(one.dense_times(), one.dense_times(dt=CHECK_DT))  # (the 2 ms ones kept)
+        v, a, _ = limit_use(robot, limits, one.evaluate(times))
         return v.ratio, a.ratio
 
     rv, ra = use(tp)
