@@ -57,6 +57,18 @@ class PathTimedPiece:
         self.tgrid = np.concatenate([[0.0], np.cumsum(self.dt)])
         self.duration = float(self.tgrid[-1])
 
+    def times_at(self, s) -> np.ndarray:
+        """Local times (K,) [s] at which the path parameter reaches s (K,) [m] (inverse of
+        :meth:`path_state`: s = s_i + sd_i r + u_i r^2 / 2 on grid interval i)."""
+        s = np.clip(np.asarray(s, dtype=float), self.grid[0], self.grid[-1])
+        i = np.clip(np.searchsorted(self.grid, s, side="right") - 1, 0, len(self.dt) - 1)
+        ds, v, u = s - self.grid[i], self.sd[i], self.u[i]
+        disc = np.sqrt(np.maximum(v * v + 2.0 * u * ds, 0.0))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r = np.where(np.abs(u) > 1e-12, 2.0 * ds / (v + disc), ds / np.where(v > 0, v, np.inf))
+        r = np.where(np.isfinite(r), r, 0.0)
+        return self.tgrid[i] + np.clip(r, 0.0, self.dt[i])
+
     def path_state(self, tau):
         """(s, sd, sdd) at local times tau (K,)."""
         tau = np.clip(np.asarray(tau, dtype=float), 0.0, self.duration)
@@ -183,7 +195,12 @@ class Trajectory:
         ``min_per_piece`` and ``max_per_piece`` samples) plus the piece's own grid points
         and the midpoints between them. The cap is high enough that a long piece is still
         checked every ``dt`` (with a cap of 5,000 a 100 s piece was checked every 20 ms and
-        a 6 ms wide yaw-acceleration peak 4 % over its limit reached the exported file)."""
+        a 6 ms wide yaw-acceleration peak 4 % over its limit reached the exported file).
+        Grid times come with a time 0.1 us before each (the other side of an acceleration
+        jump), and path-timed pieces with the times of their curve's knots (where the
+        spline's second derivative has kinks: a 100 Hz sample at one of mopick_iterative's
+        stop-and-turn export was 0.12 % over a cable's acceleration limit that no dense
+        time showed)."""
         parts = [[self.duration]]
         for k, p in enumerate(self.pieces):
             n = int(np.clip(np.ceil(p.duration / dt), min_per_piece, max_per_piece))
@@ -194,4 +211,10 @@ class Trajectory:
             if g is not None:
                 parts.append(self.starts[k] + g)
                 parts.append(self.starts[k] + 0.5 * (g[1:] + g[:-1]))
+                # just before each grid time: the acceleration jumps there (toppra's path
+                # acceleration is constant per interval) and a grid time shows only the
+                # interval after it, while a 100 Hz sample may land just before it
+                parts.append(self.starts[k] + g[1:] - np.minimum(1e-7, 0.25 * np.diff(g)))
+            if hasattr(p, "times_at"):  # the curve's knots: its acceleration has kinks there
+                parts.append(self.starts[k] + p.times_at(p.piece.knots()))
         return np.unique(np.concatenate(parts))

@@ -152,3 +152,14 @@ def test_unknown_method_and_bad_options():
         time_path(scenario(), rrt_path(), "cubic", dynamic=True)
     with pytest.raises(InputError, match="^duration: "):
         time_path(scenario(), rrt_path(), "cubic", duration=-1.0)
+
+
+def test_times_at_inverts_the_path_state(timed):
+    """The times at which a toppra piece reaches given path parameters (the knots' times
+    the dense limit check adds) are those its path_state maps back."""
+    traj = timed["toppra"][0]
+    for tp in traj.pieces:
+        tau = np.linspace(0.0, tp.duration, 300)
+        s = tp.path_state(tau)[0]
+        moving = np.r_[True, np.diff(s) > 1e-9]  # (where s stands still, any time of the rest)
+        np.testing.assert_allclose(tp.times_at(s)[moving], tau[moving], atol=1e-6 * max(1.0, tp.duration))
