@@ -7,7 +7,8 @@ dJ/ds and d2J/ds2 by the chain rule: the cable rates are ``dl/ds * sd``). Constr
 grid point s_i, on the path speed sd and acceleration sdd:
 
 * velocity (an upper bound on x = sd^2): ``|dl_i/ds| sd <= cable speed``,
-  ``|d(x, y)_j/ds| sd <= base speed`` (the norm), ``|dyaw_j/ds| sd <= yaw rate``, with the
+  ``|d(x, y)_j/ds| sd <= base speed`` (the norm), ``|dyaw_j/ds| sd <= yaw rate``, a
+  diff-drive base's fastest wheel rim ``(|v'| + |yaw'| track / 2) sd <= base speed``, with the
   rates' largest values over the neighbouring grid intervals (so they hold between grid
   points too, see :class:`VelocityBound`);
 * acceleration (``J'' x + J' u`` with u = sdd, interpolation discretization): cable and
@@ -26,7 +27,8 @@ acceleration limits (``SAFETY_V``, ``SAFETY_A``: room for the variation between 
 the result is checked on every grid interval and, where a limit is still exceeded, those
 intervals are bisected and the piece solved again (up to ``REFINE`` rounds), then, if
 needed, the limits reduced by the excess and, as a last resort, the piece slowed down
-uniformly in time, so that no limit is exceeded at the dense check times.
+uniformly in time, so that no limit is exceeded at the dense check times and at times
+``CHECK_DT`` (0.5 ms) apart.
 """
 
 from __future__ import annotations
@@ -42,7 +44,7 @@ from toppra.interpolator import AbstractGeometricPath
 from planner.errors import InputError
 from planner.model.robot import Robot
 from planner.timing.geometric import GeometricPath, Piece
-from planner.timing.joint_space import joint_vector
+from planner.timing.joint_space import joint_vector, wheel_rims
 from planner.timing.limits import JointLimits
 from planner.timing.report import TimingReport, limit_use
 from planner.timing.trajectory import PathTimedPiece, Trajectory
@@ -54,6 +56,10 @@ REFINE = 3
 #: limits also hold between its grid points (where they are not enforced) without re-solving
 SAFETY_V = 0.999
 SAFETY_A = 0.97
+#: spacing [s] of the final limit check of a solved piece: a diff-drive base's yaw
+#: acceleration along a blended curve can peak between checks 2 ms apart by more than the
+#: verifier's 0.1 % (a 100 Hz sample of a generated room's export did, by 0.12 %)
+CHECK_DT = 5e-4
 #: octagon: 8 directions, bound scaled by cos(pi / 8) so the polygon lies inside the circle
 OCTAGON = np.array([[np.cos(a), np.sin(a)] for a in np.arange(8) * np.pi / 4])
 OCT_SCALE = np.cos(np.pi / 8)
@@ -97,7 +103,8 @@ class JointPath(AbstractGeometricPath):
 
 
 class VelocityBound(LinearConstraint):
-    """Upper bound on sd^2 from the cable, base-speed (norm) and yaw-rate limits.
+    """Upper bound on sd^2 from the cable, base-speed (norm), yaw-rate and wheel-rim
+    (:func:`planner.timing.joint_space.wheel_rims`, at most the base speed) limits.
 
     At grid point i the joint rates |dJ/ds| are taken as their largest value over the two
     neighbouring grid intervals (``SUB`` samples each): with toppra's constant path
@@ -111,23 +118,25 @@ class VelocityBound(LinearConstraint):
         super().__init__()
         self.robot, self.limits, self.piece = robot, limits, piece
         self.dof = robot.m + 3 * robot.p
-        self._format_string = "    velocity limits (cables, base speed norms, yaw rates)\n"
+        self._format_string = "    velocity limits (cables, base speed norms, yaw rates, wheel rims)\n"
 
     def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
         g = np.asarray(gridpoints, dtype=float)
         f = np.arange(self.SUB + 1) / self.SUB
         s = np.r_[(g[:-1, None] + f[None, :-1] * np.diff(g)[:, None]).ravel(), g[-1]]
-        _, d, _ = joint_vector(self.robot, self.piece(s, 0), self.piece(s, 1))
+        J, d, _ = joint_vector(self.robot, self.piece(s, 0), self.piece(s, 1))
         m, p = self.robot.m, self.robot.p
         B = d[:, m:].reshape(len(s), p, 3)
-        rates = np.concatenate([np.abs(d[:, :m]), np.hypot(B[..., 0], B[..., 1]), np.abs(B[..., 2])], axis=1)
+        rims = wheel_rims(self.robot, J[:, m:].reshape(len(s), p, 3), B)
+        rates = np.concatenate([np.abs(d[:, :m]), np.hypot(B[..., 0], B[..., 1]), np.abs(B[..., 2]), rims], axis=1)
         N = len(g) - 1
         per = np.maximum.reduceat(rates[:-1], np.arange(0, N * self.SUB, self.SUB), axis=0)  # (N, J) per interval
         per = np.maximum(per, np.maximum(rates[:-1:self.SUB], rates[self.SUB::self.SUB]))
         win = np.empty((N + 1, rates.shape[1]))
         win[0], win[N] = per[0], per[N - 1]
         win[1:N] = np.maximum(per[:-1], per[1:])
-        lim = np.concatenate([self.limits.cable_speed, self.limits.base_speed, self.limits.yaw_rate])
+        lim = np.concatenate([self.limits.cable_speed, self.limits.base_speed, self.limits.yaw_rate,
+                              self.limits.base_speed])
         with np.errstate(divide="ignore", invalid="ignore"):
             bound = np.where(win > 1e-12, lim[None, :] / win, np.inf)
         x_hi = np.minimum(np.min(bound, axis=1) ** 2, 1e8)
@@ -334,7 +343,8 @@ def solve_refined(robot: Robot, piece: Piece, limits: JointLimits, payloads, dyn
 
     def use(tp):
         one = Trajectory(robot, "toppra", [tp], payloads, limits)
-        v, a, _ = limit_use(robot, limits, one.evaluate(one.dense_times()))
+        times = np.union1d(one.dense_times(), one.dense_times(dt=CHECK_DT))  # (the 2 ms ones kept)
+        v, a, _ = limit_use(robot, limits, one.evaluate(times))
         return v.ratio, a.ratio
 
     rv, ra = use(tp)
