@@ -26,8 +26,8 @@ machine the same MoPICK transcription took 133 s through Opti/MX against 13 s wi
 second derivatives evaluated by CasADi's SX virtual machine. The derivatives are not
 generated from the whole program: each part (the step rows, each clearance pair's rows) is
 differentiated once and its derivatives scattered to every step that uses it
-(:mod:`.derivatives`; the same values, built 2x faster on mopick_test and room-0014 of the
-robustness rooms). The built solver depends only
+(:mod:`.derivatives`; the same values, built 2.9x faster on mopick_test, by
+``scripts/bench_transcription_cold.py``, and 4x on room-0014 of the robustness rooms). The built solver depends only
 on the problem's structure (robot and base yaws, N, obstacles and clearance, the platform
 height range that prunes clearance pairs, the number of required-wrench vertices) and is
 cached on that key: start, way-points, dt, weights, margin_min, bounds and the required
@@ -315,15 +315,15 @@ def build(scenario: Scenario, steps: int, z_range: tuple[float, float], q: int, 
     # times slower; MX with the assembled derivatives evaluated 3x slower than SX.
     w = ca.SX.sym("w", S * layout.size)
     par = ca.SX.sym("par", n_param)
-    x0 = par[0:nx]
-    Wm = ca.reshape(w, layout.size, S)
-    Rm = ca.reshape(par[nx + 3:], 3 * q, S)
-    Xp = ca.horzcat(x0, Wm[x_o:x_o + nx, 0:S - 1]) if S > 1 else x0
     opts = dict(ipopt)
     if assembled:
         f, G, derivatives = _assembled(common, parts_fn, pair_fns, aux, masks, layout, par, w, q, tick)
         opts.update(derivatives)
     else:
+        x0 = par[0:nx]
+        Wm = ca.reshape(w, layout.size, S)
+        Rm = ca.reshape(par[nx + 3:], 3 * q, S)
+        Xp = ca.horzcat(x0, Wm[x_o:x_o + nx, 0:S - 1]) if S > 1 else x0
         gs, f = [], 0
         pv_prev = parts_fn(x0)
         for k in range(S):
