@@ -245,11 +245,12 @@ def verify_trajectory(scenario: Scenario, traj: ExportedTrajectory, options: Ver
         viol += limit_check("acceleration", [f"base {b} yaw (file)" for b in bnames], traj.base_accel[..., 2],
                             lim.yaw_accel, o.rel_accel)
 
-    # ---- non-holonomic bases
+    # ---- non-holonomic bases: speeds along (forward) and across (lateral) each base's heading
+    c, s = np.cos(B[..., 2]), np.sin(B[..., 2])
+    forward, lateral = np.abs(dB[..., 0] * c + dB[..., 1] * s), np.abs(-dB[..., 0] * s + dB[..., 1] * c)
     dd = [j for j, b in enumerate(robot.bases) if b.mobility == "diff-drive"]
     if dd:
-        c, s = np.cos(B[..., 2]), np.sin(B[..., 2])
-        lat = np.abs(-dB[..., 0] * s + dB[..., 1] * c)[:, dd]
+        lat = lateral[:, dd]
         tol = o.lateral + 1e-2 * lim.base_speed[dd]
         viol += group("nonholonomic", [f"base {bnames[j]}" for j in dd], tf, lat > tol, lat, tol,
                       "a differential-drive base moves sideways")
@@ -257,16 +258,14 @@ def verify_trajectory(scenario: Scenario, traj: ExportedTrajectory, options: Ver
     # wheel rims: |v| + |yaw rate| track / 2 within the base speed (both wheels at top rim speed)
     wheeled = [j for j in dd if robot.bases[j].track]
     if wheeled:
-        c, s = np.cos(B[..., 2]), np.sin(B[..., 2])
         half = np.array([0.5 * robot.bases[j].track for j in wheeled])
-        rim = np.abs(dB[..., 0] * c + dB[..., 1] * s)[:, wheeled] + np.abs(dB[..., 2])[:, wheeled] * half
+        rim = forward[:, wheeled] + np.abs(dB[..., 2])[:, wheeled] * half
         viol += limit_check("velocity", [f"base {bnames[j]} wheel rim" for j in wheeled], rim,
                             lim.base_speed[wheeled], o.rel_velocity)
     # x-only bases: along their own x axis only (no sideways motion, no turning)
     xo = [j for j, b in enumerate(robot.bases) if b.mobility == "x-only"]
     if xo:
-        c, s = np.cos(B[..., 2]), np.sin(B[..., 2])
-        lat = np.abs(-dB[..., 0] * s + dB[..., 1] * c)[:, xo]
+        lat = lateral[:, xo]
         tol = o.lateral + 1e-2 * lim.base_speed[xo]
         viol += group("x_only", [f"base {bnames[j]}" for j in xo], tf, lat > tol, lat, tol,
                       "an x-only base moves off its x axis")
