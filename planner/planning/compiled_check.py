@@ -21,24 +21,19 @@ from planner.planning.validity import DEFINITE_FAILURES, OUT_OF_BOUNDS, VALID, V
 
 
 @njit(cache=True)
-def classify_vector(v, low, high, floor, relative, ix, iy, kinds, offs, yaws, origins, dirs, fixed_bases,
-                    n_pose, bases, model_code, cable_base, exit_local, anchor_local, lmin, lmax,
-                    zono, wrench_rows, cab, rowtab, row_cnt, subsets, rws, facets_only, margin_min,
-                    base_reach, base_height, base_exact, platform_reach, platform_exact, cable_r,
-                    exit_trim, anchor_trim, crossable, obstacles, shapes, d_min) -> int:
+def classify_vector(v, space, bases, cables, margin, collision) -> int:
     """Code of the state vector ``v`` (dim,) (codes of :mod:`planner.planning.validity`,
-    plus OUT_OF_BOUNDS); ``bases`` (p, 3) receives its layout. The arguments are
-    :meth:`StateSpaceMap.kernel_args`, ``bases``, then :attr:`ValidityChecker.kernel_args`."""
+    plus OUT_OF_BOUNDS); ``bases`` (p, 3) receives its layout. ``space`` is
+    :meth:`StateSpaceMap.kernel_args`; ``cables, margin, collision`` are
+    :attr:`ValidityChecker.kernel_args`."""
+    low, high, floor, relative, ix, iy, kinds, offs, yaws, origins, dirs, fixed_bases, n_pose = space
     bases_of_vector(v, relative, ix, iy, kinds, offs, yaws, origins, dirs, fixed_bases, bases)
     if relative:
         if not in_bounds_kernel(v, low, high, bases, floor):
             return OUT_OF_BOUNDS
     elif not in_bounds_kernel(v, low, high, bases[:0], floor):
         return OUT_OF_BOUNDS
-    return classify_config(v[:n_pose], bases, model_code, cable_base, exit_local, anchor_local, lmin, lmax,
-                           zono, wrench_rows, cab, rowtab, row_cnt, subsets, rws, facets_only, margin_min,
-                           base_reach, base_height, base_exact, platform_reach, platform_exact, cable_r,
-                           exit_trim, anchor_trim, crossable, obstacles, shapes, d_min)[0]
+    return classify_config(v[:n_pose], bases, cables, margin, collision)[0]
 
 
 class CompiledCheck:
@@ -48,7 +43,7 @@ class CompiledCheck:
     def __init__(self, smap: StateSpaceMap, checker: ValidityChecker):
         self.smap, self.checker = smap, checker
         self._bases = np.empty((checker.robot.p, 3))
-        self._args = (*smap.kernel_args(), self._bases, *checker.kernel_args)
+        self._args = (smap.kernel_args(), self._bases, *checker.kernel_args)
 
     def vector(self, v: np.ndarray) -> bool:
         """Validity of the flat coordinate vector ``v`` (dim,)."""

@@ -51,24 +51,34 @@ DEFINITE_FAILURES = (CABLE_LENGTH, MARGIN, D_MIN, CONTACT, OUT_OF_BOUNDS)
 
 
 @njit(cache=True, inline="always")
-def classify_config(pose, bases, model_code, cable_base, exit_local, anchor_local, lmin, lmax,
-                    zono, wrench_rows, cab, rowtab, row_cnt, subsets, rws, facets_only, margin_min,
-                    base_reach, base_height, base_exact, platform_reach, platform_exact, cable_r,
-                    exit_trim, anchor_trim, crossable, obstacles, shapes, d_min):
+def classify_config(pose, bases, cables, margin, collision):
     """(code, margin) of one configuration (platform ``pose`` (n_pose,), ``bases`` (p, 3)): cable
-    lengths, then the capacity margin when ``zono`` (the evaluator's zonotope path with a
-    constant required wrench set ``rws`` (q, n)), then the compiled collision broad phase.
-    The arguments after ``bases`` are :attr:`ValidityChecker.kernel_args`; the margin is NaN
-    where it was not computed (a cable length failed first, or it is left to Python)."""
+    lengths, then the capacity margin when the margin is compiled (the evaluator's zonotope
+    path with a constant required wrench set), then the compiled collision broad phase.
+    The arguments after ``bases`` are :attr:`ValidityChecker.kernel_args`, three tuples:
+
+    * ``cables``: platform model code, each cable's base (m,) int64, exits and anchors in
+      their local frames (m, 3), length limits lmin, lmax (m,) [m];
+    * ``margin``: compiled (bool), the zonotope tables
+      (:attr:`planner.wrench.fast_margin.MarginEvaluator.zonotope_tables`), the required
+      wrench set (q, n), facets only (bool), margin_min [N];
+    * ``collision``: the broad phase's arguments after ``cable_base``
+      (:func:`planner.collision.broad_phase.may_collide_at`).
+
+    The margin is NaN where it was not computed (a cable length failed first, or it is left
+    to Python)."""
+    model_code, cable_base, exit_local, anchor_local, lmin, lmax = cables
+    zono, tables, rws, facets_only, margin_min = margin
+    (base_reach, base_height, base_exact, platform_reach, platform_exact, cable_r, exit_trim, anchor_trim,
+     crossable, obstacles, shapes, d_min) = collision
     a, b, L, u = cable_geometry_of(model_code, cable_base, exit_local, anchor_local, pose, bases)
     mu = np.nan
     for i in range(L.shape[0]):
         if L[i] < lmin[i] or L[i] > lmax[i]:
             return CABLE_LENGTH, mu
     if zono:
-        e = np.empty(wrench_rows.shape[0])
-        mu, _, _ = zono_single(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subsets, pose,
-                                bases, rws, facets_only, e)
+        e = np.empty(rws.shape[1])
+        mu, _, _ = zono_single(tables, pose, bases, rws, facets_only, e)
         if mu < margin_min:
             return MARGIN, mu
     pos, _ = platform_frame(model_code, pose)
@@ -89,26 +99,20 @@ def warm_config_parts(pose: np.ndarray, bases: np.ndarray, args: tuple) -> None:
     with the argument types it passes them (``pose`` (n_pose,), ``bases`` (p, 3) writeable
     float64; ``args`` :attr:`ValidityChecker.kernel_args`), without the margin kernel: the
     warm-up runs this while a second process compiles that one (:mod:`planner.kernels`)."""
-    (model_code, cable_base, exit_local, anchor_local, _lmin, _lmax, _zono, _wrench_rows, _cab, _rowtab,
-     _row_cnt, _subsets, _rws, _facets_only, _margin_min, *collision) = args
+    cables, _, collision = args
+    model_code, cable_base, exit_local, anchor_local = cables[:4]
     a, b, L, u = cable_geometry_of(model_code, cable_base, exit_local, anchor_local, pose, bases)
     pos, _ = platform_frame(model_code, pose)
     may_collide_at(a, b, L, u, pos, bases, cable_base, *collision)
 
 
 @njit(cache=True)
-def classify_configs(poses, bases, model_code, cable_base, exit_local, anchor_local, lmin, lmax,
-                     zono, wrench_rows, cab, rowtab, row_cnt, subsets, rws, facets_only, margin_min,
-                     base_reach, base_height, base_exact, platform_reach, platform_exact, cable_r,
-                     exit_trim, anchor_trim, crossable, obstacles, shapes, d_min, codes, margins) -> None:
+def classify_configs(poses, bases, cables, margin, collision, codes, margins) -> None:
     """:func:`classify_config` of poses (k, n_pose), bases (k, p, 3) in order into ``codes``
     (k,) and ``margins`` (k,), stopping at the first definite failure (later entries:
-    UNCHECKED)."""
+    UNCHECKED); ``cables, margin, collision`` are :attr:`ValidityChecker.kernel_args`."""
     for q in range(poses.shape[0]):
-        c, mu = classify_config(poses[q], bases[q], model_code, cable_base, exit_local, anchor_local, lmin, lmax,
-                            zono, wrench_rows, cab, rowtab, row_cnt, subsets, rws, facets_only, margin_min,
-                            base_reach, base_height, base_exact, platform_reach, platform_exact, cable_r,
-                            exit_trim, anchor_trim, crossable, obstacles, shapes, d_min)
+        c, mu = classify_config(poses[q], bases[q], cables, margin, collision)
         codes[q] = c
         margins[q] = mu
         if c == CABLE_LENGTH or c == MARGIN or c == D_MIN or c == CONTACT:
@@ -169,21 +173,24 @@ class ValidityChecker:
         self.kernel_args = self._kernel_args()
 
     def _kernel_args(self) -> tuple:
-        """The arguments of :func:`classify_config` after ``pose, bases``."""
+        """The arguments of :func:`classify_config` after ``pose, bases``: the tuples
+        (cables, margin, collision)."""
         ev, w, ra = self.margin_eval, self.world, self.robot.arrays
         self.zono = zono = bool(ev.zonotope and self._constant_rws)
+        cable_base = np.ascontiguousarray(ra.cable_base, dtype=np.int64)
         if zono:
-            _, wrench_rows, cab, _, rowtab, row_cnt, subsets = ev.zonotope_args
+            tables = ev.zonotope_tables
         else:  # typed placeholders: the margin is computed in Python
-            wrench_rows, cab = np.zeros(1, dtype=np.int64), np.zeros((1, 1))
-            rowtab, row_cnt, subsets = np.zeros((1, 1, 4)), np.zeros(1, dtype=np.int64), np.zeros((1, 1), dtype=np.int64)
-        return (int(ra.model_code), np.ascontiguousarray(ra.cable_base, dtype=np.int64),
-                np.ascontiguousarray(ra.exit_local, dtype=float), np.ascontiguousarray(ra.anchor_local, dtype=float),
-                self._lmin, self._lmax, zono, wrench_rows, cab, rowtab, row_cnt, subsets,
-                np.ascontiguousarray(self._rws, dtype=float), bool(ev.facets_only), float(self.margin_min),
-                w.base_reach, w.base_height, w.base_exact, float(w.platform_reach), bool(w.platform_exact),
-                w.cable_radii, END_TRIM, float(w.anchor_trim), w.crossable_matrix, w.box_table,
-                w.shape_table, float(w.d_min))
+            tables = (int(ra.model_code), np.zeros(1, dtype=np.int64), np.zeros((1, 1)), cable_base,
+                      np.zeros((1, 1, 4)), np.zeros(1, dtype=np.int64), np.zeros((1, 1), dtype=np.int64))
+        cables = (int(ra.model_code), cable_base, np.ascontiguousarray(ra.exit_local, dtype=float),
+                  np.ascontiguousarray(ra.anchor_local, dtype=float), self._lmin, self._lmax)
+        margin = (zono, tables, np.ascontiguousarray(self._rws, dtype=float), bool(ev.facets_only),
+                  float(self.margin_min))
+        collision = (w.base_reach, w.base_height, w.base_exact, float(w.platform_reach), bool(w.platform_exact),
+                     w.cable_radii, END_TRIM, float(w.anchor_trim), w.crossable_matrix, w.box_table,
+                     w.shape_table, float(w.d_min))
+        return cables, margin, collision
 
     def resolve(self, code: int, config: Configuration) -> bool:
         """Finish a :func:`classify_config` answer: the margin (when left to Python) and

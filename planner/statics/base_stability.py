@@ -55,29 +55,53 @@ def tension_constraints(ra, bases: np.ndarray, a: np.ndarray, u: np.ndarray, wit
                                   with_bases)
 
 
+#: kinds of the constraint rows (:func:`row_kinds_of`)
+CABLE_MIN, CABLE_MAX, TIPPING, SLIDING, LIFT_OFF = 0, 1, 2, 3, 4
+
+
 @njit(cache=True)
-def tension_constraints_of(cable_base, t_min, t_max, base_mass, base_com, friction, contacts, n_contacts,
-                           base_has_cables, gravity, bases, a, u, with_bases):
-    """:func:`tension_constraints` from the arrays of :class:`planner.model.robot.RobotArrays`
-    it reads (compiled callers pass them instead of the whole record)."""
-    m = cable_base.shape[0]
-    R = constraint_count_of(cable_base, friction, n_contacts, base_has_cables) if with_bases else 2 * m
-    G = np.zeros((R, m))
-    h = np.zeros(R)
+def row_kinds_of(m, friction, n_contacts, base_has_cables):
+    """Kind (R,) int64 of every constraint row, in the order of
+    :attr:`planner.model.robot.Robot.constraint_labels`; it depends on the robot only."""
+    R = constraint_count_of(np.zeros(m, dtype=np.int64), friction, n_contacts, base_has_cables)
+    kinds = np.empty(R, dtype=np.int64)
+    kinds[:m] = CABLE_MIN
+    kinds[m:2 * m] = CABLE_MAX
+    row = 2 * m
+    for j in range(n_contacts.shape[0]):
+        if not base_has_cables[j]:
+            continue
+        kinds[row:row + n_contacts[j]] = TIPPING
+        row += n_contacts[j]
+        if np.isfinite(friction[j]):
+            kinds[row:row + 4] = SLIDING
+            row += 4
+        kinds[row] = LIFT_OFF
+        row += 1
+    return kinds
+
+
+@njit(cache=True)
+def layout_rows_of(t_min, t_max, base_mass, base_com, friction, contacts, n_contacts, base_has_cables,
+                   gravity, bases, rows, h) -> None:
+    """The part of the constraint rows that depends on the base layout alone, into ``rows``
+    (R, 4) and ``h`` (R,): h of every row; for a tipping row the contact point c_k and the
+    unit edge u_Ck in the world frame ``[ckx, cky, ex, ey]``; for a sliding row the face
+    normal's horizontal part in the world frame and mu ``[wx, wy, mu, 0]``; zeros for the
+    cable limits and the lift-off row. :func:`row_coefficient` completes a row for a cable."""
+    m = t_min.shape[0]
     for i in range(m):
-        G[i, i] = -1.0
+        rows[i, :] = 0.0
+        rows[m + i, :] = 0.0
         h[i] = -t_min[i]
-        G[m + i, i] = 1.0
         h[m + i] = t_max[i]
-    if not with_bases:
-        return G, h
     row = 2 * m
     g = gravity
     for j in range(base_mass.shape[0]):
         if not base_has_cables[j]:
             continue
         # base frame to world by scalars (no (3,) temporaries: this runs per base and edge
-        # in every TDA call)
+        # in every TDA call whose layout changed)
         x0, y0 = bases[j, 0], bases[j, 1]
         c, s = np.cos(bases[j, 2]), np.sin(bases[j, 2])
         W = base_mass[j] * g
@@ -95,37 +119,69 @@ def tension_constraints_of(cable_base, t_min, t_max, base_mass, base_com, fricti
             nrm = np.sqrt(ex * ex + ey * ey)
             ex /= nrm
             ey /= nrm
-            for i in range(m):
-                if cable_base[i] != j:
-                    continue
-                dx, dy, dz = ckx - a[i, 0], cky - a[i, 1], -a[i, 2]
-                # u_C . (d x u_i) with u_C = [ex, ey, 0]
-                cx = dy * u[i, 2] - dz * u[i, 1]
-                cy = dz * u[i, 0] - dx * u[i, 2]
-                G[row, i] = ex * cx + ey * cy
+            rows[row, 0], rows[row, 1], rows[row, 2], rows[row, 3] = ckx, cky, ex, ey
             h[row] = W * (ex * (gy - cky) - ey * (gx - ckx))
             row += 1
-        # sliding: friction pyramid faces in the base frame
+        # sliding: friction pyramid faces (+-1, 0, -mu), (0, +-1, -mu) in the base frame,
+        # their horizontal part rotated to the world frame
         mu = friction[j]
         if np.isfinite(mu):
             for face in range(4):
-                # face normal in the base frame: (+-1, 0, -mu) or (0, +-1, -mu)
                 lx = 1.0 if face == 0 else (-1.0 if face == 1 else 0.0)
                 ly = 1.0 if face == 2 else (-1.0 if face == 3 else 0.0)
-                # rotate the horizontal part to the world frame (R_z(yaw) applied to the row)
-                wx = c * lx - s * ly
-                wy = s * lx + c * ly
-                for i in range(m):
-                    if cable_base[i] == j:
-                        G[row, i] = wx * u[i, 0] + wy * u[i, 1] - mu * u[i, 2]
+                rows[row, 0], rows[row, 1], rows[row, 2], rows[row, 3] = c * lx - s * ly, s * lx + c * ly, mu, 0.0
                 h[row] = mu * W
                 row += 1
         # no lift-off: -f_z <= 0
-        for i in range(m):
-            if cable_base[i] == j:
-                G[row, i] = -u[i, 2]
+        rows[row, :] = 0.0
         h[row] = W
         row += 1
+
+
+@njit(cache=True, inline="always")
+def row_coefficient(kind, r0, r1, r2, r3, ax, ay, az, ux, uy, uz):
+    """G entry of a base row (``kind``, its :func:`layout_rows_of` part ``r0..r3``) for a
+    cable of that base with exit point ``a`` and unit vector ``u`` (towards its base):
+    tipping ``u_Ck . ((c_k - a) x u)``, sliding ``[wx, wy, -mu] . u``, lift-off ``-u_z``."""
+    if kind == TIPPING:
+        dx, dy, dz = r0 - ax, r1 - ay, -az
+        return r2 * (dy * uz - dz * uy) + r3 * (dz * ux - dx * uz)
+    if kind == SLIDING:
+        return r0 * ux + r1 * uy - r2 * uz
+    return -uz
+
+
+@njit(cache=True)
+def tension_constraints_of(cable_base, t_min, t_max, base_mass, base_com, friction, contacts, n_contacts,
+                           base_has_cables, gravity, bases, a, u, with_bases):
+    """:func:`tension_constraints` from the arrays of :class:`planner.model.robot.RobotArrays`
+    it reads (compiled callers pass them instead of the whole record)."""
+    m = cable_base.shape[0]
+    R = constraint_count_of(cable_base, friction, n_contacts, base_has_cables) if with_bases else 2 * m
+    G = np.zeros((R, m))
+    h = np.zeros(R)
+    for i in range(m):
+        G[i, i] = -1.0
+        h[i] = -t_min[i]
+        G[m + i, i] = 1.0
+        h[m + i] = t_max[i]
+    if not with_bases:
+        return G, h
+    rows = np.empty((R, 4))
+    layout_rows_of(t_min, t_max, base_mass, base_com, friction, contacts, n_contacts, base_has_cables, gravity,
+                   bases, rows, h)
+    kinds = row_kinds_of(m, friction, n_contacts, base_has_cables)
+    row = 2 * m
+    for j in range(base_mass.shape[0]):
+        if not base_has_cables[j]:
+            continue
+        rows_j = n_contacts[j] + (4 if np.isfinite(friction[j]) else 0) + 1
+        for q in range(row, row + rows_j):
+            for i in range(m):
+                if cable_base[i] == j:
+                    G[q, i] = row_coefficient(kinds[q], rows[q, 0], rows[q, 1], rows[q, 2], rows[q, 3],
+                                              a[i, 0], a[i, 1], a[i, 2], u[i, 0], u[i, 1], u[i, 2])
+        row += rows_j
     return G, h
 
 

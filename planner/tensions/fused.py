@@ -35,6 +35,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from planner.statics.base_stability import layout_rows_of, row_coefficient, row_kinds_of
 from planner.tensions.interval import TIE
 from planner.tensions.lambda_space import RANK_TOL, search_half_width
 from planner.tensions.polygon import clip_polygon, polygon_centroid
@@ -55,8 +56,6 @@ _INT_ARRAYS = ("wrench_rows", "cable_base", "n_contacts", "base_has_cables", "ro
 _FLOAT_ARRAYS = ("exit_local", "anchor_local", "t_min", "t_max", "base_mass", "base_com", "friction", "contacts",
                  "platform_com")
 _F_GRAVITY = 0
-#: kinds of the constraint rows (``row_kind``)
-_CABLE_MIN, _CABLE_MAX, _TIPPING, _SLIDING, _LIFT_OFF = 0, 1, 2, 3, 4
 #: status of a configuration whose arrays have the wrong sizes
 BAD_SHAPE = -1
 
@@ -73,13 +72,11 @@ def robot_tables(robot) -> tuple[np.ndarray, np.ndarray]:
     cab = np.asarray(ra.cable_base, dtype=np.int64)
     order = np.argsort(cab, kind="stable")
     start = np.searchsorted(cab[order], np.arange(p + 1)).astype(np.int64)
-    kinds = [_CABLE_MIN] * m + [_CABLE_MAX] * m
-    for j, b in enumerate(robot.bases):
-        if ra.base_has_cables[j]:
-            kinds += [_TIPPING] * len(b.contacts) + [_SLIDING] * (4 if np.isfinite(b.friction) else 0) + [_LIFT_OFF]
+    kinds = row_kinds_of(m, np.asarray(ra.friction, dtype=float), np.asarray(ra.n_contacts, dtype=np.int64),
+                         np.asarray(ra.base_has_cables))
     ints = {"wrench_rows": ra.wrench_rows, "cable_base": cab, "n_contacts": ra.n_contacts,
             "base_has_cables": ra.base_has_cables.astype(np.int64), "row_base": robot.constraint_base,
-            "base_start": start, "base_cables": order, "row_kind": np.array(kinds, dtype=np.int64)}
+            "base_start": start, "base_cables": order, "row_kind": kinds}
     floats = {"exit_local": ra.exit_local, "anchor_local": ra.anchor_local, "t_min": ra.t_min, "t_max": ra.t_max,
               "base_mass": ra.base_mass, "base_com": ra.base_com, "friction": ra.friction, "contacts": ra.contacts,
               "platform_com": robot.platform.com}
@@ -475,10 +472,9 @@ def _base_memo(rf, ri, g, bases, memo):
     """What the statics take from the base layout alone, kept in ``memo`` (see
     :func:`memo_size`) and recomputed only when ``bases`` differ from the ones it holds:
     the exit points a (m, 3) as :func:`planner.statics.geometry.cable_geometry_of` computes
-    them, and per constraint row of :func:`planner.statics.base_stability.
-    tension_constraints_of` its constant parts (a tipping row's contact point and unit
-    edge, a sliding row's face normal) and h, by the same arithmetic; ``g`` is gravity.
-    Returns the views (a, rows (R, 4), h)."""
+    them, and the constraint rows' layout part and h
+    (:func:`planner.statics.base_stability.layout_rows_of`, which the statics use too);
+    ``g`` is gravity. Returns the views (a, rows (R, 4), h)."""
     m, p, R = ri[_I_M], ri[_I_P], ri[_I_RFULL]
     ob = 1
     oa = ob + 3 * p
@@ -507,42 +503,8 @@ def _base_memo(rf, ri, g, bases, memo):
         a[i, 0] = bases[j, 0] + c * e[0] - s * e[1]
         a[i, 1] = bases[j, 1] + s * e[0] + c * e[1]
         a[i, 2] = e[2]
-    for i in range(m):
-        h[i] = -t_min[i]
-        h[m + i] = t_max[i]
-    row = 2 * m
-    for j in range(p):
-        if not base_has_cables[j]:
-            continue
-        x0, y0 = bases[j, 0], bases[j, 1]
-        c, s = np.cos(bases[j, 2]), np.sin(bases[j, 2])
-        W = base_mass[j] * g
-        gx = x0 + c * base_com[j, 0] - s * base_com[j, 1]
-        gy = y0 + s * base_com[j, 0] + c * base_com[j, 1]
-        nc = n_contacts[j]
-        for k in range(nc):
-            k1 = (k + 1) % nc
-            ckx = x0 + c * contacts[j, k, 0] - s * contacts[j, k, 1]
-            cky = y0 + s * contacts[j, k, 0] + c * contacts[j, k, 1]
-            cnx = x0 + c * contacts[j, k1, 0] - s * contacts[j, k1, 1]
-            cny = y0 + s * contacts[j, k1, 0] + c * contacts[j, k1, 1]
-            ex, ey = cnx - ckx, cny - cky
-            nrm = np.sqrt(ex * ex + ey * ey)
-            ex /= nrm
-            ey /= nrm
-            rows[row, 0], rows[row, 1], rows[row, 2], rows[row, 3] = ckx, cky, ex, ey
-            h[row] = W * (ex * (gy - cky) - ey * (gx - ckx))
-            row += 1
-        mu = friction[j]
-        if np.isfinite(mu):
-            for face in range(4):
-                lx = 1.0 if face == 0 else (-1.0 if face == 1 else 0.0)
-                ly = 1.0 if face == 2 else (-1.0 if face == 3 else 0.0)
-                rows[row, 0], rows[row, 1], rows[row, 2] = c * lx - s * ly, s * lx + c * ly, mu
-                h[row] = mu * W
-                row += 1
-        h[row] = W
-        row += 1
+    layout_rows_of(t_min, t_max, base_mass, base_com, friction, contacts, n_contacts, base_has_cables, g, bases,
+                   rows, h)
     memo[0] = 1.0
     return a, rows, h
 
@@ -628,15 +590,8 @@ def _statics(rf, ri, g, pose, bases, with_bases, memo, ws):
         j = ri[o_rb + q]
         for c in range(ri[o_bs + j], ri[o_bs + j + 1]):
             i = ri[o_bc + c]
-            if kind == _TIPPING:
-                dx, dy, dz = rows[q, 0] - a[i, 0], rows[q, 1] - a[i, 1], -a[i, 2]
-                cx = dy * u[i, 2] - dz * u[i, 1]
-                cy = dz * u[i, 0] - dx * u[i, 2]
-                G[q, i] = rows[q, 2] * cx + rows[q, 3] * cy
-            elif kind == _SLIDING:
-                G[q, i] = rows[q, 0] * u[i, 0] + rows[q, 1] * u[i, 1] - rows[q, 2] * u[i, 2]
-            else:
-                G[q, i] = -u[i, 2]
+            G[q, i] = row_coefficient(kind, rows[q, 0], rows[q, 1], rows[q, 2], rows[q, 3], a[i, 0], a[i, 1], a[i, 2],
+                                      u[i, 0], u[i, 1], u[i, 2])
     c0, c1, c2 = rf[o_com], rf[o_com + 1], rf[o_com + 2]
     # R @ com as planner.statics.required_wrench.static_wrench_kernel computes it
     r0 = R00 * c0 + R01 * c1 + R02 * c2

@@ -194,9 +194,9 @@ class MarginEvaluator:
         if n == 1:
             subsets = np.zeros((1, 1), dtype=np.int64)
         self.subsets = subsets.reshape(-1, max(n - 1, 1))
-        self.zonotope_args = (int(ra.model_code), np.ascontiguousarray(ra.wrench_rows, dtype=np.int64),
-                       cab, np.ascontiguousarray(ra.cable_base, dtype=np.int64), rowtab, row_cnt,
-                       self.subsets)
+        #: the zonotope kernels' robot tables, one tuple (order: :mod:`planner.wrench.hsm_zonotope`)
+        self.zonotope_tables = (int(ra.model_code), np.ascontiguousarray(ra.wrench_rows, dtype=np.int64), cab,
+                                np.ascontiguousarray(ra.cable_base, dtype=np.int64), rowtab, row_cnt, self.subsets)
 
     def _build_general(self, robot: Robot) -> None:
         ra = robot.arrays
@@ -241,9 +241,10 @@ class MarginEvaluator:
                 fcount[f, pos_of[i]] += 1
         fsize = np.array(sizes, dtype=np.int64)
         foff = np.searchsorted(fsize, np.arange(m + 2)).astype(np.int64)  # sizes above top: empty
-        self._gargs = (int(n), np.array(cab_start, dtype=np.int64), np.array(cab_idx, dtype=np.int64),
-                       np.array(extent, dtype=float), np.array(brow_start, dtype=np.int64),
-                       np.array(brow_idx, dtype=np.int64), fsub, fsize, fcount, foff)
+        #: the general kernels' robot tables, one tuple (fields: :func:`planner.wrench.hsm_general._general_eval`)
+        self.general_tables = (int(n), np.array(cab_start, dtype=np.int64), np.array(cab_idx, dtype=np.int64),
+                               np.array(extent, dtype=float), np.array(brow_start, dtype=np.int64),
+                               np.array(brow_idx, dtype=np.int64), fsub, fsize, fcount, foff)
 
     # --- evaluation
     def _check(self, pose, bases, rws):
@@ -263,9 +264,9 @@ class MarginEvaluator:
         pose, bases, rws = self._check(pose, bases, rws)
         e = np.empty(self.n)
         if self.zonotope:
-            mu, _, _ = zono_single(*self.zonotope_args, pose, bases, rws, self.facets_only, e)
+            mu, _, _ = zono_single(self.zonotope_tables, pose, bases, rws, self.facets_only, e)
         else:
-            mu, _, _ = _general_eval(self._ra, self.with_bases, *self._gargs, pose, bases, rws,
+            mu, _, _ = _general_eval(self._ra, self.with_bases, self.general_tables, pose, bases, rws,
                                      self.facets_only, e)
         return mu
 
@@ -275,9 +276,9 @@ class MarginEvaluator:
         pose, bases, rws = self._check(pose, bases, rws)
         e = np.empty(self.n)
         if self.zonotope:
-            mu, _, x = zono_single(*self.zonotope_args, pose, bases, rws, self.facets_only, e)
+            mu, _, x = zono_single(self.zonotope_tables, pose, bases, rws, self.facets_only, e)
         else:
-            mu, _, x = _general_eval(self._ra, self.with_bases, *self._gargs, pose, bases, rws,
+            mu, _, x = _general_eval(self._ra, self.with_bases, self.general_tables, pose, bases, rws,
                                      self.facets_only, e)
         return mu, e, int(x)
 
@@ -314,9 +315,9 @@ class MarginEvaluator:
             try:
                 if self.zonotope:
                     nchunk = 8 * numba.get_num_threads()
-                    _zono_batch(*self.zonotope_args, poses, bases, rws, self.facets_only, nchunk, mu, idx, vert, e)
+                    _zono_batch(self.zonotope_tables, poses, bases, rws, self.facets_only, nchunk, mu, idx, vert, e)
                 else:
-                    _general_batch(self._ra, self.with_bases, *self._gargs, poses, bases, rws,
+                    _general_batch(self._ra, self.with_bases, self.general_tables, poses, bases, rws,
                                    self.facets_only, mu, idx, vert, e)
             finally:
                 if numba.get_num_threads() != threads:

@@ -216,10 +216,15 @@ def _general_face_is_facet(W, e, n, cab_start, cab_idx, Vflat, voff, D, work):
 
 
 @njit(cache=True)
-def _general_eval(ra, with_bases, n, cab_start, cab_idx, extent, brow_start, brow_idx,
-                  fsub, fsize, fcount, foff, pose, bases, rws, facets_only, e_out):
+def _general_eval(ra, with_bases, tables, pose, bases, rws, facets_only, e_out):
     """Margin at one configuration for any robot: (mu, candidate index, RWS vertex index),
-    the binding unit normal in ``e_out``."""
+    the binding unit normal in ``e_out`` (n,). ``tables`` is the robot's tuple
+    :attr:`planner.wrench.fast_margin.MarginEvaluator.general_tables`: n; per base with
+    cables, its cables ``cab_idx[cab_start[j]:cab_start[j + 1]]``, its largest t_max
+    ``extent[j]`` and its constraint rows ``brow_idx[brow_start[j]:brow_start[j + 1]]``; the
+    free-cable subsets ``fsub`` (F, m) with their sizes ``fsize`` (F,), cables per base
+    ``fcount`` (F, pb) and the offsets ``foff`` of each size."""
+    n, cab_start, cab_idx, extent, brow_start, brow_idx, fsub, fsize, fcount, foff = tables
     for k in range(n):
         e_out[k] = np.nan
     a_, b_, L_, u_, W, G, h = statics_kernel(ra, pose, bases, with_bases)
@@ -445,18 +450,16 @@ def _general_eval(ra, with_bases, n, cab_start, cab_idx, extent, brow_start, bro
 
 
 @njit(cache=True, parallel=True)
-def _general_batch(ra, with_bases, n, cab_start, cab_idx, extent, brow_start, brow_idx,
-                   fsub, fsize, fcount, foff, poses, bases, rws, facets_only,
-                   out_mu, out_idx, out_vert, out_e):
+def _general_batch(ra, with_bases, tables, poses, bases, rws, facets_only, out_mu, out_idx, out_vert, out_e):
+    """:func:`_general_eval` of K configurations (``bases`` (Kb, p, 3), ``rws`` (Kr, q, n),
+    Kb, Kr in {1, K}), in parallel."""
     K = poses.shape[0]
     step_b = 0 if bases.shape[0] == 1 else 1
     step_r = 0 if rws.shape[0] == 1 else 1
     for k in prange(K):
         kb = k * step_b
         kr = k * step_r
-        mu, idx, vert = _general_eval(ra, with_bases, n, cab_start, cab_idx, extent, brow_start,
-                                      brow_idx, fsub, fsize, fcount, foff, poses[k], bases[kb],
-                                      rws[kr], facets_only, out_e[k])
+        mu, idx, vert = _general_eval(ra, with_bases, tables, poses[k], bases[kb], rws[kr], facets_only, out_e[k])
         out_mu[k] = mu
         out_idx[k] = idx
         out_vert[k] = vert

@@ -6,8 +6,11 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
+#: the column permutation :func:`_rank` does not track
+_NO_PERM = np.zeros(1, dtype=np.int64)
 
 
 #: an AWS whose width along a candidate normal is below this (relative) is flat: mu = -inf,
@@ -33,15 +36,11 @@ TOUCH_TOL = 1e-9
 
 
 @njit(cache=True, inline="always")
-def _rank(D, nr, nc, tol, work):
-    """Rank of D[:nr, :nc] by Gaussian elimination with complete pivoting: the number of
-    pivots larger than ``tol`` (``work`` >= (nr, nc) is overwritten)."""
-    for i in range(nr):
-        for k in range(nc):
-            work[i, k] = D[i, k]
-    rank = 0
-    kmax = min(nr, nc)
-    for step in range(kmax):
+def _eliminate(work, nr, nc, tol, perm, track):
+    """Gaussian elimination of work[:nr, :nc] in place with complete pivoting, stopping at
+    the first pivot not larger than ``tol``; returns the number of pivots taken. With
+    ``track`` the column swaps are applied to ``perm`` (nc,) too."""
+    for step in range(min(nr, nc)):
         # pivot search over the remaining block
         bi, bk, bv = -1, -1, 0.0
         for i in range(step, nr):
@@ -50,7 +49,7 @@ def _rank(D, nr, nc, tol, work):
                 if v > bv:
                     bv, bi, bk = v, i, k
         if bv <= tol:
-            break
+            return step
         if bi != step:
             for k in range(nc):
                 tmp = work[step, k]
@@ -61,14 +60,27 @@ def _rank(D, nr, nc, tol, work):
                 tmp = work[i, step]
                 work[i, step] = work[i, bk]
                 work[i, bk] = tmp
+            if track:
+                t = perm[step]
+                perm[step] = perm[bk]
+                perm[bk] = t
         piv = work[step, step]
         for i in range(step + 1, nr):
             f = work[i, step] / piv
             if f != 0.0:
                 for k in range(step, nc):
                     work[i, k] -= f * work[step, k]
-        rank += 1
-    return rank
+    return min(nr, nc)
+
+
+@njit(cache=True, inline="always")
+def _rank(D, nr, nc, tol, work):
+    """Rank of D[:nr, :nc] by Gaussian elimination with complete pivoting: the number of
+    pivots larger than ``tol`` (``work`` >= (nr, nc) is overwritten)."""
+    for i in range(nr):
+        for k in range(nc):
+            work[i, k] = D[i, k]
+    return _eliminate(work, nr, nc, tol, _NO_PERM, False)
 
 
 @njit(cache=True)
@@ -87,35 +99,8 @@ def _null_vector(M, nr, nc, ne, work, perm, z, e_out):
                 scale = a
     for k in range(nc):
         perm[k] = k
-    tol = NULL_PIVOT_TOL * scale
-    for step in range(nr):
-        bi, bk, bv = -1, -1, 0.0
-        for i in range(step, nr):
-            for k in range(step, nc):
-                v = abs(work[i, k])
-                if v > bv:
-                    bv, bi, bk = v, i, k
-        if bv <= tol:
-            return False
-        if bi != step:
-            for k in range(nc):
-                tmp = work[step, k]
-                work[step, k] = work[bi, k]
-                work[bi, k] = tmp
-        if bk != step:
-            for i in range(nr):
-                tmp = work[i, step]
-                work[i, step] = work[i, bk]
-                work[i, bk] = tmp
-            t = perm[step]
-            perm[step] = perm[bk]
-            perm[bk] = t
-        piv = work[step, step]
-        for i in range(step + 1, nr):
-            f = work[i, step] / piv
-            if f != 0.0:
-                for k in range(step, nc):
-                    work[i, k] -= f * work[step, k]
+    if _eliminate(work, nr, nc, NULL_PIVOT_TOL * scale, perm, True) < nr:
+        return False
     # free variable: the last permuted column (the remaining nc - nr = 1 column)
     for k in range(nc):
         z[k] = 0.0

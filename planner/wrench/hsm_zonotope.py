@@ -1,6 +1,13 @@
 """The zonotope path of the compiled capacity margin (every base that carries cables carries
 exactly one, e.g. MoPICK): allocation-free kernels over per-robot tables, single and
-batched; see :mod:`planner.wrench.fast_margin`."""
+batched; see :mod:`planner.wrench.fast_margin`.
+
+Every kernel takes the robot's ``tables``, one plain tuple built once per robot
+(:attr:`planner.wrench.fast_margin.MarginEvaluator.zonotope_tables`; a tuple rather than a
+NamedTuple, which numba neither caches nor unboxes cheaply), in this order: platform model
+code (int), wrench rows (n,) int64, the per-cable table ``cab`` (m, 9) (exit, anchor, t_min,
+t_max, tolerance), each cable's base (m,) int64, the base rows ``rowtab`` (m, R, 4) and their
+counts (m,) int64, and the (n - 1)-subsets of the cables (S, n - 1) int64."""
 
 from __future__ import annotations
 
@@ -52,11 +59,11 @@ def _frame(model_code, poses, kp):
 
 
 @njit(cache=True, inline="always")
-def _zono_setup(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, poses, kp, bases,
-                kb, cb, sb, W, lo, hi):
+def _zono_setup(tables, poses, kp, bases, kb, cb, sb, W, lo, hi):
     """Wrench matrix W (n, m) and tension intervals [lo, hi] of every cable at the
     configuration ``poses[kp]``, ``bases[kb]`` (cos and sin of the base yaws in cb, sb);
-    False when a tension interval is empty."""
+    ``tables`` the robot's tables; False when a tension interval is empty."""
+    model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, _ = tables
     m = cab.shape[0]
     n = wrench_rows.shape[0]
     px, py, pz, r00, r01, r02, r10, r11, r12, r20, r21, r22 = _frame(model_code, poses, kp)
@@ -217,18 +224,18 @@ def _zono_face_is_facet(W, lo, hi, e, n, m, D, work):
 
 
 @njit(cache=True, inline="always")
-def _zono_eval(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subsets, poses,
-               kp, bases, kb, cb, sb, rws, kr, facets_only, W, lo, hi, vals, verts, ework, D,
-               work, perm, z, M, e_out):
+def _zono_eval(tables, poses, kp, bases, kb, cb, sb, rws, kr, facets_only, scratch, e_out):
     """Margin at the configuration ``poses[kp]``, ``bases[kb]`` for the RWS ``rws[kr]``:
     (mu, candidate index 2 s + sign, RWS vertex index), the binding unit normal in
-    ``e_out[kp]``; candidate -1 when mu = -inf."""
+    ``e_out[kp]``; candidate -1 when mu = -inf. ``scratch``:
+    :func:`_zono_scratch`."""
+    wrench_rows, cab, subsets = tables[1], tables[2], tables[6]
+    W, lo, hi, vals, verts, ework, D, work, perm, z, M = scratch
     n = wrench_rows.shape[0]
     m = cab.shape[0]
     for k in range(n):
         e_out[kp, k] = np.nan
-    if not _zono_setup(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, poses, kp,
-                       bases, kb, cb, sb, W, lo, hi):
+    if not _zono_setup(tables, poses, kp, bases, kb, cb, sb, W, lo, hi):
         return -np.inf, -1, -1
     S = subsets.shape[0]
     best = np.inf
@@ -291,6 +298,8 @@ def _zono_eval(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subset
 
 @njit(cache=True, inline="always")
 def _zono_scratch(n, m, S):
+    """The work arrays of :func:`_zono_eval` (one set per thread): W, lo, hi, vals,
+    verts, ework, D, work, perm, z, M."""
     W = np.empty((n, m))
     lo = np.empty(m)
     hi = np.empty(m)
@@ -306,11 +315,10 @@ def _zono_scratch(n, m, S):
 
 
 @njit(cache=True)
-def zono_single(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subsets, pose,
-                 bases, rws, facets_only, e_out):
+def zono_single(tables, pose, bases, rws, facets_only, e_out):
     """One configuration: pose (n_pose,), bases (p, 3), rws (q, n), normal out (n,)."""
-    n = wrench_rows.shape[0]
-    m = cab.shape[0]
+    n = tables[1].shape[0]
+    m = tables[2].shape[0]
     p = bases.shape[0]
     # batch-of-one views: no copies, and no row assignment (whose shape-mismatch error path
     # numba would compile too)
@@ -323,28 +331,24 @@ def zono_single(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subse
     for j in range(p):
         cb[j] = math.cos(bases[j, 2])
         sb[j] = math.sin(bases[j, 2])
-    W, lo, hi, vals, verts, ework, D, work, perm, z, M = _zono_scratch(n, m, subsets.shape[0])
-    out = _zono_eval(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subsets, P1, 0,
-                     B1, 0, cb, sb, R1, 0, facets_only, W, lo, hi, vals, verts, ework, D, work,
-                     perm, z, M, E1)
+    out = _zono_eval(tables, P1, 0, B1, 0, cb, sb, R1, 0, facets_only, _zono_scratch(n, m, tables[6].shape[0]), E1)
     return out
 
 
 @njit(cache=True, parallel=True)
-def _zono_batch(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subsets, poses,
-                bases, rws, facets_only, nchunk, out_mu, out_idx, out_vert, out_e):
+def _zono_batch(tables, poses, bases, rws, facets_only, nchunk, out_mu, out_idx, out_vert, out_e):
     """``bases`` (Kb, p, 3) and ``rws`` (Kr, q, n) with Kb, Kr in {1, K}; the K
     configurations are split into ``nchunk`` chunks (scratch arrays allocated per chunk)."""
     K = poses.shape[0]
-    n = wrench_rows.shape[0]
-    m = cab.shape[0]
+    n = tables[1].shape[0]
+    m = tables[2].shape[0]
     p = bases.shape[1]
-    S = subsets.shape[0]
+    S = tables[6].shape[0]
     nchunk = max(1, min(K, nchunk))
     for ch in prange(nchunk):
         k0 = ch * K // nchunk
         k1 = (ch + 1) * K // nchunk
-        W, lo, hi, vals, verts, ework, D, work, perm, z, M = _zono_scratch(n, m, S)
+        scratch = _zono_scratch(n, m, S)
         cb = np.empty(p)
         sb = np.empty(p)
         yaw = np.full(p, np.nan)  # cos and sin recomputed only when a base's yaw changes
@@ -358,21 +362,18 @@ def _zono_batch(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, subse
                     cb[j] = math.cos(y)
                     sb[j] = math.sin(y)
             kr = 0 if rws.shape[0] == 1 else k
-            mu, idx, vert = _zono_eval(model_code, wrench_rows, cab, cable_base, rowtab,
-                                       row_cnt, subsets, poses, k, bases, kb, cb, sb, rws, kr,
-                                       facets_only, W, lo, hi, vals, verts, ework, D, work,
-                                       perm, z, M, out_e)
+            mu, idx, vert = _zono_eval(tables, poses, k, bases, kb, cb, sb, rws, kr, facets_only, scratch, out_e)
             out_mu[k] = mu
             out_idx[k] = idx
             out_vert[k] = vert
 
 
 @njit(cache=True)
-def zonotope_intervals(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, pose, bases):
+def zonotope_intervals(tables, pose, bases):
     """(ok, W (n, m), lo (m,), hi (m,)) of the zonotope path at one configuration (for
     tests: the same values as statics_kernel plus feasible_interval)."""
-    n = wrench_rows.shape[0]
-    m = cab.shape[0]
+    n = tables[1].shape[0]
+    m = tables[2].shape[0]
     p = bases.shape[0]
     cb = np.empty(p)
     sb = np.empty(p)
@@ -386,7 +387,6 @@ def zonotope_intervals(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt
     P1[0] = pose
     B1 = np.empty((1, p, 3))
     B1[0] = bases
-    ok = _zono_setup(model_code, wrench_rows, cab, cable_base, rowtab, row_cnt, P1, 0, B1, 0,
-                     cb, sb, W, lo, hi)
+    ok = _zono_setup(tables, P1, 0, B1, 0, cb, sb, W, lo, hi)
     return ok, W, lo, hi
 

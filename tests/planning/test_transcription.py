@@ -249,7 +249,7 @@ def test_epigraph_is_exact_at_fixed_geometry():
         u = d / np.linalg.norm(d, axis=1)[:, None]
         mu_ref = ev(pose, bases, rws)
         lo_ref, hi_ref = tension_intervals(rows, u)
-        _, _, lo_fast, hi_fast = zonotope_intervals(*ev.zonotope_args[:6], pose, bases)
+        _, _, lo_fast, hi_fast = zonotope_intervals(ev.zonotope_tables, pose, bases)
         np.testing.assert_allclose(hi_ref, hi_fast, atol=1e-9)
         if mu_ref < -1e3:
             continue

@@ -238,3 +238,18 @@ def test_statics_zmp_normalized_uses_the_base_frame(case, seed):
         pose = case.bases[j]
         local = (rot_z(pose[2]).T @ np.r_[zmp[j] - pose[:2], 0.0])[:2]
         np.testing.assert_allclose(zn[j], normalized_zmp(np.array(base["contacts"]), local), atol=1e-12)
+
+
+@examples(30)
+@given(case=CASES)
+def test_row_kinds_follow_the_constraint_labels(case):
+    """The compiled row kinds (which the fused TDA and the statics share) name the same
+    rows as ``Robot.constraint_labels``."""
+    from planner.statics.base_stability import CABLE_MAX, CABLE_MIN, LIFT_OFF, SLIDING, TIPPING, row_kinds_of
+
+    ra = case.robot.arrays
+    kinds = row_kinds_of(case.robot.m, np.asarray(ra.friction, dtype=float), np.asarray(ra.n_contacts, dtype=np.int64),
+                         np.asarray(ra.base_has_cables))
+    names = {CABLE_MIN: "tension_min", CABLE_MAX: "tension_max", TIPPING: "tipping", SLIDING: "sliding",
+             LIFT_OFF: "lift_off"}
+    assert [names[int(k)] for k in kinds] == [lb.split(":")[0] for lb in case.robot.constraint_labels]

@@ -70,7 +70,7 @@ def test_zonotope_tables_match_statics(with_bases):
     assert ev.zonotope
     P, B = sample_configurations("mopick", 200, np.random.default_rng(0))
     for k in range(len(P)):
-        ok, W, lo, hi = zonotope_intervals(*ev.zonotope_args[:6], P[k], B[k])
+        ok, W, lo, hi = zonotope_intervals(ev.zonotope_tables, P[k], B[k])
         s = statics_at(robot, Configuration.of(robot, P[k], B[k]), with_bases=with_bases)
         np.testing.assert_allclose(W, s.W, rtol=0, atol=1e-13)
         spaces = tension_spaces(robot, s, with_bases)
