@@ -43,6 +43,21 @@ def _unique_points(V, k, tol):
     return out
 
 
+@njit(cache=True, inline="always")
+def _next_combination(idx, d, n) -> bool:
+    """Advance ``idx[:d]`` (ascending indices into range(n)) to the next combination in
+    lexicographic order; False after the last one."""
+    a = d - 1
+    while a >= 0 and idx[a] == n - d + a:
+        a -= 1
+    if a < 0:
+        return False
+    idx[a] += 1
+    for c in range(a + 1, d):
+        idx[c] = idx[c - 1] + 1
+    return True
+
+
 @njit(cache=True)
 def _box_corners(lo, hi, tol):
     d = lo.shape[0]
@@ -152,15 +167,8 @@ def _polytope_vertices(A, b, extent):
                     P = P2
                 P[npts] = x
                 npts += 1
-        # next combination of d out of nk
-        a = d - 1
-        while a >= 0 and idx[a] == nk - d + a:
-            a -= 1
-        if a < 0:
+        if not _next_combination(idx, d, nk):
             break
-        idx[a] += 1
-        for c in range(a + 1, d):
-            idx[c] = idx[c - 1] + 1
     return _unique_points(P, npts, tol * 10.0)
 
 
@@ -419,15 +427,8 @@ def _general_eval(ra, with_bases, tables, pose, bases, rws, facets_only, e_out):
                     if vals[ncand + 1] < best:
                         best, bidx, bvert = vals[ncand + 1], ncand + 1, imin
                     ncand += 2
-            # next combination of nc out of nt
-            a = nc - 1
-            while a >= 0 and Cidx[a] == nt - nc + a:
-                a -= 1
-            if a < 0:
+            if not _next_combination(Cidx, nc, nt):
                 break
-            Cidx[a] += 1
-            for c in range(a + 1, nc):
-                Cidx[c] = Cidx[c - 1] + 1
     if bidx < 0:
         return -np.inf, -1, -1
     if facets_only and best < 0.0:
