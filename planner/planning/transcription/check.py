@@ -267,3 +267,4 @@ def edge_least_margin(checker: ValidityChecker, c0: Configuration, c1: Configura
     """The least capacity margin [N] (the checker's payload) over the configurations
     ``checker.motion`` may check on the edge c0 -> c1 (its fine samples)."""
     return float(min(checker.margin(cfg) for _, _, cfg in checker.motion_samples(c0, c1)))
+

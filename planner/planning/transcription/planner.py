@@ -73,10 +73,14 @@ PRUNE_SHARE = 0.5
 KIND_NAMES = {pb.EQ: "Euler step", pb.LE: "margin epigraph", pb.GE: "clearance", pb.LEN: "cable length",
               pb.DIST: "base distance", pb.VBASE: "base speed", pb.VPLAT: "platform speed", pb.LRATE: "cable speed",
               pb.UNIT: "unit direction"}
-#: [s] and share of the time left: how much earlier than a whole-run ``deadline`` IPOPT is
-#: stopped (its last iteration, the check and the refit of an accepted iterate come after
-#: it; on generated rooms they took 0.5-1.6 s beyond a 60 s budget without the reserve)
-FINISH_RESERVE, FINISH_SHARE = 2.5, 0.05
+#: how much earlier than a whole-run ``deadline`` IPOPT is stopped: FINISH_RESERVE [s] plus
+#: CHECKS_AFTER times the check of the NLP's start point (timed before IPOPT: the check of
+#: the solution and that of an accepted iterate's refit come after IPOPT), at most
+#: FINISH_SHARE of the time left; IPOPT's last iteration is foreseen by the deadline callback
+#: (:func:`.problem.Deadline`). With a fixed 2.5 s (at most 5 %) and no foresight the
+#: warehouse hybrid ended 0.2 s (load 1) to 4.6 s (load 5) past its 60 s: each of its
+#: checks takes 0.7-1.4 s and an IPOPT iteration up to 1.5 s.
+FINISH_RESERVE, CHECKS_AFTER, FINISH_SHARE = 1.0, 2.0, 0.15
 #: a repaired step's margin floor is raised by this multiple of its edge's deficit
 REPAIR_GAIN = 1.5
 
@@ -296,7 +300,15 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
     now = time.perf_counter()
     # a deadline bounds the whole run: IPOPT stops early enough for its last iteration, the
     # check and the accepted-iterate refit to end before it
-    reserve = 0.0 if deadline is None else min(FINISH_RESERVE, FINISH_SHARE * max(float(deadline) - now, 0.0))
+    reserve, start_check = 0.0, None
+    if deadline is not None:  # the check after IPOPT takes about as long as this one
+        t_check = time.perf_counter()
+        P0, B0, _ = _states(built, scenario, st, X0[:1], w0)
+        rep0 = check_states(scenario, st, P0, B0, rws, tol=st.tol)
+        now = time.perf_counter()
+        start_check = {"seconds": now - t_check, "violations": len(rep0.violations), "summary": rep0.summary(3)}
+        reserve = min(FINISH_RESERVE + CHECKS_AFTER * start_check["seconds"],
+                      FINISH_SHARE * max(float(deadline) - now, 0.0))
     end_time = min(np.inf if time_limit is None else now + float(time_limit),
                    np.inf if deadline is None else float(deadline) - reserve)
     built.deadline.deadline = end_time
@@ -405,7 +417,8 @@ def plan_transcription(scenario: Scenario, seed: int | None = None, time_limit: 
         "clearance_pairs": {"items": len(items), "distance": active_distance,
                             "active": None if active is None else int(active.sum()),
                             "of": len(items) * (st.steps - 1)},
-        "start_violation": violation, "inf_pr0": inf_pr0, "seed_fit": fit_info, "accepted_iterate": accepted,
+        "start_violation": violation, "start_check": start_check, "inf_pr0": inf_pr0, "seed_fit": fit_info,
+        "accepted_iterate": accepted,
         "guess": guess_info,
     }
     return Path(robot=robot.name, scenario=scenario.name, planner="transcription", seed=seed,

@@ -391,14 +391,20 @@ def safety_upper(built: Built) -> np.ndarray:
     return built.kinds == LEN
 
 
+#: iterations whose longest duration the deadline callback expects of the next one
+LOOKAHEAD = 3
+
+
 def _deadline_class():
     import casadi as ca
 
     class _Deadline(ca.Callback):
         """IPOPT iteration callback: stop once ``time.perf_counter()`` passes ``deadline``
-        (a mutable attribute, so one cached solver serves any time limit); with
-        ``progress`` set, call ``progress(iteration, objective, seconds)`` at most every
-        ``every`` seconds (``reset`` before each solve)."""
+        (a mutable attribute, so one cached solver serves any time limit), or once the
+        next iteration, taking as long as the longest of the last ``LOOKAHEAD`` ones, would
+        end past it (an iteration of a large program takes seconds); with ``progress``
+        set, call ``progress(iteration, objective, seconds)`` at most every ``every``
+        seconds (``reset`` before each solve)."""
 
         def __init__(self, nx: int, ng: int, npar: int):
             ca.Callback.__init__(self)
@@ -410,8 +416,9 @@ def _deadline_class():
         def reset(self, progress=None, every: float = 5.0) -> None:
             self.progress, self.every = progress, float(every)
             self.iterations = 0
-            self.t0 = time.perf_counter()
+            self.t0 = self.last = time.perf_counter()
             self.next_report = self.t0 + self.every
+            self.recent = [0.0] * LOOKAHEAD
 
         def get_n_in(self):
             return ca.nlpsol_n_out()
@@ -439,11 +446,13 @@ def _deadline_class():
 
         def eval(self, arg):
             now = time.perf_counter()
+            self.recent[self.iterations % LOOKAHEAD] = now - self.last
+            self.last = now
             self.iterations += 1
             if self.progress is not None and now >= self.next_report:
                 self.next_report = now + self.every
                 self.progress(self.iterations, float(arg[1]), now - self.t0)
-            return [1 if now > self.deadline else 0]
+            return [1 if now + max(self.recent) > self.deadline else 0]
 
     return _Deadline
 
