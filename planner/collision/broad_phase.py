@@ -15,6 +15,13 @@ single FCL object. Where the bounding shape is the body itself (a base whose bod
 cylinder, ``radius`` in the robot file; a spherical platform) the layer-2 test is exact
 (to ``SLACK``) and a hit is reported as a contact directly; anything else goes to FCL's
 exact narrow phase.
+
+Layer 1 against the obstacles goes through a uniform grid on (x, y) over the obstacles'
+inflated boxes (:func:`obstacle_grid`, built once per world) from
+:data:`INDEX_MIN_OBSTACLES` obstacles on: only the obstacles registered in the cells under
+the robot's bounding rectangle are tested, each once, and the answer (verdict and the
+indices naming the pair) is the one a scan of every obstacle in order gives; below that
+count, and for an empty grid, every obstacle is scanned.
 """
 
 from __future__ import annotations
@@ -65,6 +72,81 @@ def obstacle_shapes(obstacles, clearance: float) -> np.ndarray:
         else:
             out[k] = [CYLINDER, o.center[0], o.center[1], 0.0, o.radius + clearance, o.height + clearance, 0, 0, 0]
     return out
+
+
+#: obstacle count from which :func:`obstacle_grid` indexes the obstacles: MoPICK's broad
+#: phase took about as long either way with 4 to 6 obstacles, and less with the grid from 7
+#: (mopick_iterative: 0.75 against 1.6 us; 36 obstacles: 0.97 against 3.3 us; 1,004: 0.49
+#: against 45 us, load 3-4), scripts/bench_grid_threshold.py
+INDEX_MIN_OBSTACLES = 7
+
+
+@njit(cache=True, inline="always")
+def _cell(v, v0, inv, n):
+    """The grid column (or row) of coordinate ``v``: floor((v - v0) * inv) clamped to
+    [0, n - 1] (NaN: 0). Monotone in ``v``, so a box overlapping another in x covers a
+    column range meeting the other's: the build and the query use this same function."""
+    t = (v - v0) * inv
+    if t >= 0.0:
+        if t < n:
+            return int(t)
+        return n - 1
+    return 0
+
+
+@njit(cache=True)
+def _grid_cells(boxes, x0, y0, inv, nx, ny):
+    """CSR table of the obstacles (O, 6) in the nx x ny grid: entries 0..nx*ny of the
+    result are offsets into the result itself, cell k = ix * ny + iy holding the obstacle
+    indices at [start[k], start[k + 1]) in increasing order."""
+    nc = nx * ny
+    count = np.zeros(nc + 1, dtype=np.int64)
+    for o in range(boxes.shape[0]):
+        ix0, ix1 = _cell(boxes[o, 0], x0, inv, nx), _cell(boxes[o, 3], x0, inv, nx)
+        iy0, iy1 = _cell(boxes[o, 1], y0, inv, ny), _cell(boxes[o, 4], y0, inv, ny)
+        for ix in range(ix0, ix1 + 1):
+            for iy in range(iy0, iy1 + 1):
+                count[ix * ny + iy + 1] += 1
+    out = np.empty(nc + 1 + count.sum(), dtype=np.int64)
+    out[0] = nc + 1
+    for k in range(nc):
+        out[k + 1] = out[k] + count[k + 1]
+    fill = out[:nc].copy()
+    for o in range(boxes.shape[0]):
+        ix0, ix1 = _cell(boxes[o, 0], x0, inv, nx), _cell(boxes[o, 3], x0, inv, nx)
+        iy0, iy1 = _cell(boxes[o, 1], y0, inv, ny), _cell(boxes[o, 4], y0, inv, ny)
+        for ix in range(ix0, ix1 + 1):
+            for iy in range(iy0, iy1 + 1):
+                k = ix * ny + iy
+                out[fill[k]] = o
+                fill[k] += 1
+    return out
+
+
+def obstacle_grid(boxes: np.ndarray, min_count: int | None = None,
+                  cell: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(params (5,) ``[x0, y0, 1 / cell size, nx, ny]``, cells (int64)) indexing the obstacle
+    boxes (O, 6) of :func:`obstacle_boxes`, the ``grid`` argument of
+    :func:`may_collide_at` (one argument: Python passes a call of more than 30 arguments
+    as ``*args``, which numba cannot inline into the validity kernels); ``cells`` is the
+    CSR table of :func:`_grid_cells`. Cells are square, about one obstacle per cell on the
+    boxes' bounding rectangle and no smaller than the median box's larger side, at most
+    1024 a side (``cell`` [m]: that size instead, within the same limit). Fewer than
+    ``min_count`` boxes (default :data:`INDEX_MIN_OBSTACLES`), or boxes not all finite: an
+    empty grid (nx = ny = 0), which makes the kernel scan every obstacle."""
+    boxes = np.ascontiguousarray(boxes, dtype=float).reshape(-1, 6)
+    n = len(boxes)
+    if n == 0 or n < (INDEX_MIN_OBSTACLES if min_count is None else min_count) or not np.all(np.isfinite(boxes)):
+        return np.zeros(5), np.zeros(1, dtype=np.int64)
+    x0, y0 = float(boxes[:, 0].min()), float(boxes[:, 1].min())
+    w = max(float(boxes[:, 3].max()) - x0, 1e-9)
+    h = max(float(boxes[:, 4].max()) - y0, 1e-9)
+    side = float(np.median(np.maximum(boxes[:, 3] - boxes[:, 0], boxes[:, 4] - boxes[:, 1])))
+    size = max(math.sqrt(w * h / n), side) if cell is None else float(cell)
+    size = max(size, max(w, h) / 1024.0, 1e-9)
+    nx, ny = min(int(w / size) + 1, 1024), min(int(h / size) + 1, 1024)
+    inv = 1.0 / size
+    return np.array([x0, y0, inv, float(nx), float(ny)]), _grid_cells(boxes, x0, y0, inv, nx, ny)
 
 
 @njit(cache=True, inline="always")
@@ -161,17 +243,36 @@ def _column_shape(x, y, r, h):
     return sh
 
 
+@njit(cache=True, inline="always")
+def _obstacle_hit(o, parts, p, m, bases, pos, seg0, seg1, base_reach, base_height, base_exact,
+                  platform_reach, platform_exact, cable_radius, obstacles, shapes):
+    """:func:`may_collide_at`'s answer for obstacle ``o`` alone (status 0: nothing)."""
+    sh = shapes[o]
+    for j in range(p):
+        if _overlap(parts, j, obstacles, o) and column_hits(sh, bases[j, 0], bases[j, 1], base_reach[j], base_height[j]):
+            return (3 if base_exact[j] else 2), j, o
+    if _overlap(parts, p, obstacles, o) and sphere_hits(sh, pos, platform_reach):
+        return (3 if platform_exact else 2), p, o
+    for i in range(m):
+        if _overlap(parts, p + 1 + i, obstacles, o) and segment_hits(sh, seg0[i], seg1[i], cable_radius[i]):
+            return 2, p + 1 + i, o
+    return 0, -1, -1
+
+
 @njit(cache=True)
 def may_collide_at(a, b, L, u, pos, bases, cable_base, base_reach, base_height, base_exact,
                    platform_reach, platform_exact, cable_radius, exit_trim, anchor_trim, crossable,
-                   obstacles, shapes, d_min):
+                   obstacles, shapes, grid, d_min):
     """(status, a, b) from the configuration's cable geometry (exits ``a`` (m, 3), anchors
     ``b`` (m, 3), lengths ``L`` (m,), unit vectors ``u`` (m, 3)), platform origin ``pos``
     (3,) and ``bases`` (p, 3): status 0 = certainly free, 1 = base centres ``a``, ``b``
     closer than d_min, 2 = ask FCL (the indices name the first suspect pair), 3 = part
     ``a`` (base index, or p for the platform) touches obstacle ``b``, 4 = base ``a``
     touches base or platform (index p) ``b`` (3 and 4 only between exact shapes:
-    ``base_exact`` (p,) bool, ``platform_exact`` bool)."""
+    ``base_exact`` (p,) bool, ``platform_exact`` bool). Against the obstacles the answer
+    names the first obstacle (in index order) a bounding shape meets; ``grid``
+    (:func:`obstacle_grid`) restricts the search to the cells under the robot's bounding
+    rectangle (an empty grid: every obstacle)."""
     p = bases.shape[0]
     m = cable_base.shape[0]
     for j in range(p):
@@ -180,7 +281,7 @@ def may_collide_at(a, b, L, u, pos, bases, cable_base, base_reach, base_height, 
             dy = bases[j, 1] - bases[k, 1]
             if dx * dx + dy * dy < d_min * d_min:
                 return 1, j, k
-    parts = np.empty((p + 1 + m, 6))
+    parts = np.empty((p + 2 + m, 6))  # the last row: the robot's bounding box (with a grid)
     seg0 = np.empty((m, 3))
     seg1 = np.empty((m, 3))
     for j in range(p):
@@ -204,16 +305,52 @@ def may_collide_at(a, b, L, u, pos, bases, cable_base, base_reach, base_height, 
             seg1[i, d] = s1
             parts[q, d] = min(s0, s1) - cable_radius[i]
             parts[q, d + 3] = max(s0, s1) + cable_radius[i]
-    for o in range(obstacles.shape[0]):
-        sh = shapes[o]
-        for j in range(p):
-            if _overlap(parts, j, obstacles, o) and column_hits(sh, bases[j, 0], bases[j, 1], base_reach[j], base_height[j]):
-                return (3 if base_exact[j] else 2), j, o
-        if _overlap(parts, p, obstacles, o) and sphere_hits(sh, pos, platform_reach):
-            return (3 if platform_exact else 2), p, o
-        for i in range(m):
-            if _overlap(parts, p + 1 + i, obstacles, o) and segment_hits(sh, seg0[i], seg1[i], cable_radius[i]):
-                return 2, p + 1 + i, o
+    params, cells = grid
+    nx, ny = int(params[3]), int(params[4])
+    if nx == 0:
+        for o in range(obstacles.shape[0]):
+            st, ja, jb = _obstacle_hit(o, parts, p, m, bases, pos, seg0, seg1, base_reach, base_height, base_exact,
+                                       platform_reach, platform_exact, cable_radius, obstacles, shapes)
+            if st != 0:
+                return st, ja, jb
+    else:
+        # the robot's bounding box (NaN bounds skipped: a part with one meets nothing)
+        U = p + 1 + m  # its row in parts
+        for d in range(3):
+            parts[U, d] = np.inf
+            parts[U, d + 3] = -np.inf
+        for q in range(U):
+            for d in range(3):
+                if parts[q, d] < parts[U, d]:
+                    parts[U, d] = parts[q, d]
+                if parts[q, d + 3] > parts[U, d + 3]:
+                    parts[U, d + 3] = parts[q, d + 3]
+        if parts[U, 0] <= parts[U, 3] and parts[U, 1] <= parts[U, 4]:
+            x0, y0, inv = params[0], params[1], params[2]
+            cx0, cx1 = _cell(parts[U, 0], x0, inv, nx), _cell(parts[U, 3], x0, inv, nx)
+            cy0, cy1 = _cell(parts[U, 1], y0, inv, ny), _cell(parts[U, 4], y0, inv, ny)
+            best, best_st, best_a = obstacles.shape[0], 0, -1
+            for cx in range(cx0, cx1 + 1):
+                for cy in range(cy0, cy1 + 1):
+                    k = cx * ny + cy
+                    for t in range(cells[k], cells[k + 1]):
+                        o = cells[t]
+                        if o >= best:  # a cell's obstacles come in increasing order
+                            break
+                        if not _overlap(parts, U, obstacles, o):
+                            continue
+                        # each obstacle once: in the first cell it shares with the rectangle
+                        if (cx != max(_cell(obstacles[o, 0], x0, inv, nx), cx0)
+                                or cy != max(_cell(obstacles[o, 1], y0, inv, ny), cy0)):
+                            continue
+                        st, ja, _ = _obstacle_hit(o, parts, p, m, bases, pos, seg0, seg1, base_reach, base_height,
+                                                  base_exact, platform_reach, platform_exact, cable_radius,
+                                                  obstacles, shapes)
+                        if st != 0:
+                            best, best_st, best_a = o, st, ja
+                            break
+            if best < obstacles.shape[0]:
+                return best_st, best_a, best
     # bodies with each other (bases as columns, the platform as a ball)
     for j in range(p):
         col = _column_shape(bases[j, 0], bases[j, 1], base_reach[j], base_height[j])
@@ -243,17 +380,17 @@ def may_collide_at(a, b, L, u, pos, bases, cable_base, base_reach, base_height, 
 
 
 def may_collide(ra, pose, bases, base_reach, base_height, base_exact, platform_reach, platform_exact,
-                cable_radius, exit_trim, anchor_trim, crossable, obstacles, shapes, d_min):
+                cable_radius, exit_trim, anchor_trim, crossable, obstacles, shapes, grid, d_min):
     """:func:`may_collide_at` at a configuration: platform ``pose`` (n_pose,), ``bases``
     (p, 3); ``base_reach`` (p,) bounds each base's footprint radius about its origin,
     ``platform_reach`` the platform's radius about its origin; ``crossable`` (m, m) marks
     the cable pairs to test; ``obstacles`` (O, 6) boxes and ``shapes`` (O, 9) rows from
-    :func:`obstacle_boxes` and :func:`obstacle_shapes`. Three compiled calls from Python
-    rather than a compiled kernel of its own: the validity kernels call the same three, and
-    a kernel linking them would cost a machine's first run another LLVM optimisation of
-    the whole broad phase."""
+    :func:`obstacle_boxes` and :func:`obstacle_shapes`, ``grid`` from :func:`obstacle_grid`.
+    Three compiled calls from Python rather than a compiled kernel of its own: the validity
+    kernels call the same three, and a kernel linking them would cost a machine's first run
+    another LLVM optimisation of the whole broad phase."""
     a, b, L, u = cable_geometry(ra, pose, bases)
     pos, _ = platform_frame(ra.model_code, pose)
     return may_collide_at(a, b, L, u, pos, bases, ra.cable_base, base_reach, base_height, base_exact,
                           platform_reach, platform_exact, cable_radius, exit_trim, anchor_trim, crossable,
-                          obstacles, shapes, d_min)
+                          obstacles, shapes, grid, d_min)

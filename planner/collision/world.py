@@ -29,7 +29,7 @@ from planner.model.robot import Robot
 from planner.scenario.model import Box, Cylinder, Obstacle
 from planner.statics.frames import platform_frame
 from planner.statics.geometry import cable_geometry
-from planner.collision.broad_phase import may_collide, obstacle_boxes, obstacle_shapes
+from planner.collision.broad_phase import may_collide, obstacle_boxes, obstacle_grid, obstacle_shapes
 
 #: length [m] cut from each end of a cable capsule, see the module docstring
 END_TRIM = 0.02
@@ -109,7 +109,8 @@ class CollisionWorld:
     validity kernel) reads these arrays: ``base_reach``, ``base_height`` (p,) [m] and
     ``base_exact`` (p,) (round bodies), ``platform_reach`` [m] and ``platform_exact``,
     ``cable_radii`` (m,) [m], ``anchor_trim`` [m], ``crossable_matrix`` (m, m),
-    ``box_table`` (k, 6) and ``shape_table`` (k, 9) of the inflated obstacles.
+    ``box_table`` (k, 6) and ``shape_table`` (k, 9) of the inflated obstacles, ``grid``
+    indexing them (:func:`planner.collision.broad_phase.obstacle_grid`).
     """
 
     def __init__(self, robot: Robot, obstacles: tuple[Obstacle, ...] = (), clearance: float = 0.0,
@@ -181,6 +182,7 @@ class CollisionWorld:
         # arrays of the compiled broad phase
         self.box_table = obstacle_boxes(obstacles, c) if obstacles else np.zeros((0, 6))
         self.shape_table = obstacle_shapes(obstacles, c) if obstacles else np.zeros((0, 9))
+        self.grid = obstacle_grid(self.box_table)
         self.base_reach = np.array([b.radius if b.radius is not None else float(np.max(np.linalg.norm(b.footprint, axis=1)))
                                      for b in robot.bases])
         self.base_height = np.array([b.height for b in robot.bases])
@@ -314,7 +316,8 @@ class CollisionWorld:
             self.robot.arrays, np.ascontiguousarray(config.platform, dtype=float),
             np.ascontiguousarray(config.bases, dtype=float), self.base_reach, self.base_height,
             self.base_exact, self.platform_reach, self.platform_exact, self.cable_radii, END_TRIM,
-            self.anchor_trim, self.crossable_matrix, self.box_table, self.shape_table, self.d_min)
+            self.anchor_trim, self.crossable_matrix, self.box_table, self.shape_table, self.grid,
+            self.d_min)
         return self.resolve(config, status, j, k)
 
     def resolve(self, config: Configuration, status: int, j: int, k: int) -> Contact | None:

@@ -25,7 +25,7 @@ def classify_vector(v, low, high, floor, relative, ix, iy, kinds, offs, yaws, or
                     n_pose, bases, model_code, cable_base, exit_local, anchor_local, lmin, lmax,
                     zono, wrench_rows, cab, rowtab, row_cnt, subsets, rws, facets_only, margin_min,
                     base_reach, base_height, base_exact, platform_reach, platform_exact, cable_r,
-                    exit_trim, anchor_trim, crossable, obstacles, shapes, d_min) -> int:
+                    exit_trim, anchor_trim, crossable, obstacles, shapes, grid, d_min) -> int:
     """Code of the state vector ``v`` (dim,) (codes of :mod:`planner.planning.validity`,
     plus OUT_OF_BOUNDS); ``bases`` (p, 3) receives its layout. The arguments are
     :meth:`StateSpaceMap.kernel_args`, ``bases``, then :attr:`ValidityChecker.kernel_args`."""
@@ -38,7 +38,7 @@ def classify_vector(v, low, high, floor, relative, ix, iy, kinds, offs, yaws, or
     return classify_config(v[:n_pose], bases, model_code, cable_base, exit_local, anchor_local, lmin, lmax,
                            zono, wrench_rows, cab, rowtab, row_cnt, subsets, rws, facets_only, margin_min,
                            base_reach, base_height, base_exact, platform_reach, platform_exact, cable_r,
-                           exit_trim, anchor_trim, crossable, obstacles, shapes, d_min)[0]
+                           exit_trim, anchor_trim, crossable, obstacles, shapes, grid, d_min)[0]
 
 
 class CompiledCheck:

@@ -54,7 +54,7 @@ DEFINITE_FAILURES = (CABLE_LENGTH, MARGIN, D_MIN, CONTACT, OUT_OF_BOUNDS)
 def classify_config(pose, bases, model_code, cable_base, exit_local, anchor_local, lmin, lmax,
                     zono, wrench_rows, cab, rowtab, row_cnt, subsets, rws, facets_only, margin_min,
                     base_reach, base_height, base_exact, platform_reach, platform_exact, cable_r,
-                    exit_trim, anchor_trim, crossable, obstacles, shapes, d_min):
+                    exit_trim, anchor_trim, crossable, obstacles, shapes, grid, d_min):
     """(code, margin) of one configuration (platform ``pose`` (n_pose,), ``bases`` (p, 3)): cable
     lengths, then the capacity margin when ``zono`` (the evaluator's zonotope path with a
     constant required wrench set ``rws`` (q, n)), then the compiled collision broad phase.
@@ -74,7 +74,7 @@ def classify_config(pose, bases, model_code, cable_base, exit_local, anchor_loca
     pos, _ = platform_frame(model_code, pose)
     st, _, _ = may_collide_at(a, b, L, u, pos, bases, cable_base, base_reach, base_height, base_exact,
                               platform_reach, platform_exact, cable_r, exit_trim, anchor_trim, crossable,
-                              obstacles, shapes, d_min)
+                              obstacles, shapes, grid, d_min)
     if st == 1:
         return D_MIN, mu
     if st == 3 or st == 4:
@@ -100,7 +100,7 @@ def warm_config_parts(pose: np.ndarray, bases: np.ndarray, args: tuple) -> None:
 def classify_configs(poses, bases, model_code, cable_base, exit_local, anchor_local, lmin, lmax,
                      zono, wrench_rows, cab, rowtab, row_cnt, subsets, rws, facets_only, margin_min,
                      base_reach, base_height, base_exact, platform_reach, platform_exact, cable_r,
-                     exit_trim, anchor_trim, crossable, obstacles, shapes, d_min, codes, margins) -> None:
+                     exit_trim, anchor_trim, crossable, obstacles, shapes, grid, d_min, codes, margins) -> None:
     """:func:`classify_config` of poses (k, n_pose), bases (k, p, 3) in order into ``codes``
     (k,) and ``margins`` (k,), stopping at the first definite failure (later entries:
     UNCHECKED)."""
@@ -108,7 +108,7 @@ def classify_configs(poses, bases, model_code, cable_base, exit_local, anchor_lo
         c, mu = classify_config(poses[q], bases[q], model_code, cable_base, exit_local, anchor_local, lmin, lmax,
                             zono, wrench_rows, cab, rowtab, row_cnt, subsets, rws, facets_only, margin_min,
                             base_reach, base_height, base_exact, platform_reach, platform_exact, cable_r,
-                            exit_trim, anchor_trim, crossable, obstacles, shapes, d_min)
+                            exit_trim, anchor_trim, crossable, obstacles, shapes, grid, d_min)
         codes[q] = c
         margins[q] = mu
         if c == CABLE_LENGTH or c == MARGIN or c == D_MIN or c == CONTACT:
@@ -183,7 +183,7 @@ class ValidityChecker:
                 np.ascontiguousarray(self._rws, dtype=float), bool(ev.facets_only), float(self.margin_min),
                 w.base_reach, w.base_height, w.base_exact, float(w.platform_reach), bool(w.platform_exact),
                 w.cable_radii, END_TRIM, float(w.anchor_trim), w.crossable_matrix, w.box_table,
-                w.shape_table, float(w.d_min))
+                w.shape_table, w.grid, float(w.d_min))
 
     def resolve(self, code: int, config: Configuration) -> bool:
         """Finish a :func:`classify_config` answer: the margin (when left to Python) and
