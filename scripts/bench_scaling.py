@@ -6,7 +6,10 @@ smallest one in the same run; a table and log-log figures in OUT (default result
   ``scripts/bench_planning.py``'s edge walk) on ``mopick_test`` with N extra shelves (10,
   100, 1,000, 10,000) in rows around the robot's working area, the floor grown to hold
   them; the fitted exponent of checks/s against N says whether the broad phase keeps the
-  cost flat (target: >= 50,000 checks/s at 1,000 obstacles).
+  cost flat (target: >= 50,000 checks/s at 1,000 obstacles). Each case is measured twice
+  in the same run: with the broad phase's obstacle grid (as the planners run) and with its
+  scan of every obstacle (the grid switched off, the broad phase before it), on the same
+  edges.
 * ``bases``: capacity margin evaluations per second (batched, arrays in and out, and one
   call at a time through ``planner.margin``, whose Python shell builds the required wrench
   set on every call) for robots with 4 to 8 bases on a circle: ``point3`` (one cable per base,
@@ -21,14 +24,18 @@ smallest one in the same run; a table and log-log figures in OUT (default result
 Transcription solve time against its step count is measured by
 ``scripts/bench_transcription_steps.py``.
 
+``--parts`` runs some of the three (default all); the others' rows, commands and loads are
+kept from OUT/scaling.json, and the table and figures are written from all three.
+
 Usage: python scripts/bench_scaling.py [--out results/scaling] [--obstacles 10,100,1000,10000]
        [--bases 4,5,6,7,8] [--edges 2000] [--floors 10,20,40,70,100] [--seeds 3]
-       [--floor-time 60]
+       [--floor-time 60] [--parts obstacles,bases,floors]
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import json
 import math
@@ -78,6 +85,20 @@ def with_shelves(scenario, count: int, seed: int = 1):
     return dataclasses.replace(scenario, obstacles=obstacles, floor=np.array([f_lo, f_hi]))
 
 
+@contextlib.contextmanager
+def full_scan():
+    """Collision worlds built inside scan every obstacle (no obstacle grid: the broad phase
+    as it was before the grid)."""
+    from planner.collision import broad_phase
+
+    keep = broad_phase.INDEX_MIN_OBSTACLES
+    broad_phase.INDEX_MIN_OBSTACLES = sys.maxsize
+    try:
+        yield
+    finally:
+        broad_phase.INDEX_MIN_OBSTACLES = keep
+
+
 def obstacle_scaling(counts: list[int], edges: int) -> list[dict]:
     from bench_planning import edge_check_rate
 
@@ -92,13 +113,19 @@ def obstacle_scaling(counts: list[int], edges: int) -> list[dict]:
         sc = with_shelves(base, n)
         t0 = time.perf_counter()
         # the same spacing in metres as the smallest case (OMPL's resolution is a fraction of the extent)
-        r = edge_check_rate(sc, edges=edges, resolution=0.005 * extent0 / StateSpaceMap(sc).space.getMaximumExtent())
+        resolution = 0.005 * extent0 / StateSpaceMap(sc).space.getMaximumExtent()
+        r = edge_check_rate(sc, edges=edges, resolution=resolution)
+        with full_scan():
+            s = edge_check_rate(sc, edges=edges, resolution=resolution)
+        assert s["full"]["valid_edges"] == r["full"]["valid_edges"], (s["full"], r["full"])
         rows.append({"extra_obstacles": n, "obstacles": len(sc.obstacles), "floor_m": (sc.floor[1] - sc.floor[0]).tolist(),
                      "checks_per_second": r["full"]["checks_per_second"],
+                     "scan_checks_per_second": s["full"]["checks_per_second"],
                      "trivial_checks_per_second": r["trivial"]["checks_per_second"],
                      "valid_edges": r["full"]["valid_edges"], "seconds": time.perf_counter() - t0})
         print(f"[obstacles] {len(sc.obstacles):6d} obstacles: {rows[-1]['checks_per_second']:10.0f} checks/s "
-              f"(trivial checker {rows[-1]['trivial_checks_per_second']:.0f}/s)", flush=True)
+              f"(every obstacle scanned {rows[-1]['scan_checks_per_second']:.0f}/s, "
+              f"trivial checker {rows[-1]['trivial_checks_per_second']:.0f}/s)", flush=True)
     return rows
 
 
@@ -219,6 +246,19 @@ def base_scaling(counts: list[int], batch: int = 20000, singles: int = 2000) -> 
     return rows
 
 
+PARTS = ("obstacles", "bases", "floors")
+
+
+def _commit() -> str | None:
+    import subprocess
+
+    try:
+        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True,
+                              timeout=10).stdout.strip() or None
+    except (OSError, subprocess.SubprocessError):
+        return None
+
+
 def exponent(x, y) -> float:
     """Least-squares slope of log y against log x."""
     lx, ly = np.log(np.asarray(x, dtype=float)), np.log(np.asarray(y, dtype=float))
@@ -236,17 +276,39 @@ def main(argv=None) -> int:
     ap.add_argument("--floors", default="10,20,40,70,100")
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--floor-time", type=float, default=60.0)
+    ap.add_argument("--parts", default="obstacles,bases,floors",
+                    help="the parts to run (the others are kept from OUT/scaling.json)")
     args = ap.parse_args(argv)
     from planner.atomic import write_text_atomic
+    from planner.collision.broad_phase import INDEX_MIN_OBSTACLES
     from planner.viz import pyplot
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    load0 = os.getloadavg()
-    obs = obstacle_scaling([int(v) for v in args.obstacles.split(",") if v], args.edges)
-    bas = base_scaling([int(v) for v in args.bases.split(",") if v])
-    flo = floor_scaling([float(v) for v in args.floors.split(",") if v], args.seeds, args.floor_time)
-    load1 = os.getloadavg()
+    parts = [v for v in args.parts.split(",") if v]
+    unknown = set(parts) - set(PARTS)
+    if unknown:
+        ap.error(f"unknown parts {sorted(unknown)} (choose from {', '.join(PARTS)})")
+    old = json.loads((out / "scaling.json").read_text()) if (out / "scaling.json").exists() else {}
+    command = "python scripts/bench_scaling.py " + " ".join(argv if argv is not None else sys.argv[1:])
+    results, runs = {}, {}
+    for part in PARTS:
+        if part not in parts:
+            if part not in old:
+                ap.error(f"{out / 'scaling.json'} has no {part} rows to keep: run that part too")
+            results[part] = old[part]
+            runs[part] = old.get("runs", {}).get(part) or {"command": old.get("command"),
+                                                            "load_average": old.get("load_average")}
+            continue
+        l0 = os.getloadavg()
+        if part == "obstacles":
+            results[part] = obstacle_scaling([int(v) for v in args.obstacles.split(",") if v], args.edges)
+        elif part == "bases":
+            results[part] = base_scaling([int(v) for v in args.bases.split(",") if v])
+        else:
+            results[part] = floor_scaling([float(v) for v in args.floors.split(",") if v], args.seeds, args.floor_time)
+        runs[part] = {"command": command, "commit": _commit(), "load_average": [l0, os.getloadavg()]}
+    obs, bas, flo = results["obstacles"], results["bases"], results["floors"]
     ref = obs[0]["checks_per_second"]
     with_extra = [r for r in obs if r["extra_obstacles"] > 0]
     e_obs = exponent([r["obstacles"] for r in with_extra], [r["checks_per_second"] for r in with_extra])
@@ -254,22 +316,37 @@ def main(argv=None) -> int:
                                                                       if r["model"] == m]) for m in ("point3", "spatial6")}
     solved_floors = [r for r in flo if r["median_time"] is not None]
     e_f = exponent([r["side_m"] for r in solved_floors], [r["median_time"] for r in solved_floors])
-    doc = {"command": "python scripts/bench_scaling.py " + " ".join(argv if argv is not None else sys.argv[1:]),
-           "load_average": [load0, load1], "obstacles": obs, "bases": bas, "floors": flo,
+    doc = {"runs": runs, "obstacles": obs, "bases": bas, "floors": flo,
            "exponents": {"checks_per_second_vs_obstacles": e_obs,
                          **{f"seconds_per_margin_vs_bases_{m}": v for m, v in e_b.items()},
                          "rrtconnect_seconds_vs_floor_side": e_f}}
     write_text_atomic(out / "scaling.json", json.dumps(doc, indent=1))
-    lines = ["# Scaling", "", f"Command: `{doc['command']}`; load average {load0[0]:.1f} at the start, "
-             f"{load1[0]:.1f} at the end (2-core machine).", "",
-             "## Validity checks against the number of obstacles (MoPICK, mopick_test plus shelves)", "",
-             "| obstacles | floor [m] | checks/s | of the smallest case | trivial checker [checks/s] |",
-             "|---:|---|---:|---:|---:|"]
+    lines = ["# Scaling", ""]
+    for part in PARTS:
+        run = runs[part]
+        load = run.get("load_average") or [[float("nan")], [float("nan")]]
+        at = f" at {run['commit']}" if run.get("commit") else ""
+        lines.append(f"- {part}: `{run['command']}`{at}; load average {load[0][0]:.1f} at the start, "
+                     f"{load[1][0]:.1f} at the end (2-core machine).")
+    e_scan = None
+    if all("scan_checks_per_second" in r for r in obs):
+        e_scan = exponent([r["obstacles"] for r in with_extra], [r["scan_checks_per_second"] for r in with_extra])
+        doc["exponents"]["scan_checks_per_second_vs_obstacles"] = e_scan
+    write_text_atomic(out / "scaling.json", json.dumps(doc, indent=1))
+    lines += ["", "## Validity checks against the number of obstacles (MoPICK, mopick_test plus shelves)", "",
+              "Checks/s with the broad phase's obstacle grid (as the planners run; from "
+              f"{INDEX_MIN_OBSTACLES} obstacles on) and, on the same edges in the same run, with its scan of "
+              "every obstacle (the grid switched off: the broad phase before it).", "",
+              "| obstacles | floor [m] | checks/s | of the smallest case | every obstacle scanned [checks/s] | "
+              "trivial checker [checks/s] |",
+              "|---:|---|---:|---:|---:|---:|"]
     for r in obs:
+        scan = f"{r['scan_checks_per_second']:.0f}" if "scan_checks_per_second" in r else "-"
         lines.append(f"| {r['obstacles']} | {r['floor_m'][0]:.0f} x {r['floor_m'][1]:.0f} | {r['checks_per_second']:.0f} | "
-                     f"{r['checks_per_second'] / ref:.2f} | {r['trivial_checks_per_second']:.0f} |")
+                     f"{r['checks_per_second'] / ref:.2f} | {scan} | {r['trivial_checks_per_second']:.0f} |")
     lines += ["", f"Fitted exponent of checks/s against the obstacle count (cases with shelves): {e_obs:+.3f} "
-              "(0: flat).", "", "## Capacity margin against the number of bases", "",
+              "(0: flat)" + (f"; every obstacle scanned: {e_scan:+.3f}." if e_scan is not None else "."), "",
+              "## Capacity margin against the number of bases", "",
               "| platform | bases | cables | batched [configurations/s] | single call [us] | feasible share |",
               "|---|---:|---:|---:|---:|---:|"]
     for r in bas:
@@ -289,7 +366,11 @@ def main(argv=None) -> int:
     plt = pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(15, 4), layout="constrained")
     ax = axes[0]
-    ax.loglog([r["obstacles"] for r in obs], [r["checks_per_second"] for r in obs], "o-", label="full validity check")
+    ax.loglog([r["obstacles"] for r in obs], [r["checks_per_second"] for r in obs], "o-",
+              label="full validity check (obstacle grid)")
+    if e_scan is not None:
+        ax.loglog([r["obstacles"] for r in obs], [r["scan_checks_per_second"] for r in obs], "^-", color="tab:red",
+                  label=f"every obstacle scanned (exponent {e_scan:+.2f})")
     ax.loglog([r["obstacles"] for r in obs], [r["trivial_checks_per_second"] for r in obs], "s--",
               label="trivial checker (OMPL's edge walk alone)")
     ax.axhline(50000, color="grey", lw=0.8, ls=":", label="target 50,000/s")
