@@ -9,15 +9,20 @@ shipped scenarios with the grid forced.
 States: uniform in a box around the start (``--spread`` of the state space's extent, as
 ``scripts/bench_planning.py``'s edge walk draws its end points), those within the bounds,
 the same for both; nanoseconds per call are the median of ``--repeats`` passes, the
-variants taking turns.
+variants taking turns. ``--edges K`` (K > 0) also measures the full validity check rate of
+``scripts/bench_planning.py``'s edge walk (K edges; OMPL calling the compiled check from
+Python, as the planners do) on the shipped scenarios, as shipped (the grid from
+INDEX_MIN_OBSTACLES obstacles on) and with every obstacle scanned, taking turns (ABBA)
+``--repeats`` times (median).
 
 Usage: python scripts/bench_grid_threshold.py [--counts 0,4,8,16,32,64,128,1000] [--states 20000]
-       [--spread 0.6] [--repeats 5]
+       [--spread 0.6] [--repeats 5] [--edges 0]
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import sys
 import time
@@ -92,6 +97,7 @@ def main(argv=None) -> int:
     ap.add_argument("--states", type=int, default=20000)
     ap.add_argument("--spread", type=float, default=0.6)
     ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--edges", type=int, default=0)
     args = ap.parse_args(argv)
     from bench_scaling import with_shelves
 
@@ -106,8 +112,32 @@ def main(argv=None) -> int:
         r = time_checks(sc, args.states, args.spread, args.repeats)
         print(f"{label:32s} {len(sc.obstacles):9d} {r['cells']:6d} {r['valid_share']:5.2f} {r['scan']:10.0f} "
               f"{r['grid']:10.0f}", flush=True)
+    if args.edges > 0:
+        edge_walk(args.edges, args.repeats)
     print(f"load average {os.getloadavg()[0]:.2f}")
     return 0
+
+
+def edge_walk(edges: int, repeats: int) -> None:
+    """Full checks/s of bench_planning's edge walk on the shipped scenarios, as shipped and
+    with every obstacle scanned, alternating."""
+    from bench_planning import SCENARIOS, edge_check_rate
+    from bench_scaling import full_scan
+
+    from planner.collision.broad_phase import INDEX_MIN_OBSTACLES
+    from planner.scenario import load_scenario
+
+    print(f"\nedge walk, {edges} edges, full checks/s (median of {repeats}); grid from {INDEX_MIN_OBSTACLES} obstacles")
+    print(f"{'scenario':20s} {'obstacles':>9s} {'as shipped':>11s} {'every obstacle':>15s}")
+    for name in (*SCENARIOS, "warehouse"):
+        sc = load_scenario(name)
+        rates = {"shipped": [], "scan": []}
+        for r in range(repeats):
+            for kind in (("shipped", "scan") if r % 2 == 0 else ("scan", "shipped")):  # ABBA: no order bias
+                with full_scan() if kind == "scan" else contextlib.nullcontext():
+                    rates[kind].append(edge_check_rate(sc, edges=edges)["full"]["checks_per_second"])
+        print(f"{name:20s} {len(sc.obstacles):9d} {np.median(rates['shipped']):11.0f} {np.median(rates['scan']):15.0f}",
+              flush=True)
 
 
 if __name__ == "__main__":
