@@ -74,11 +74,11 @@ def obstacle_shapes(obstacles, clearance: float) -> np.ndarray:
     return out
 
 
-#: obstacle count from which :func:`obstacle_grid` indexes the obstacles: MoPICK's broad
-#: phase took about as long either way with 4 to 6 obstacles, and less with the grid from 7
-#: (mopick_iterative: 0.75 against 1.6 us; 36 obstacles: 0.97 against 3.3 us; 1,004: 0.49
-#: against 45 us, load 3-4), scripts/bench_grid_threshold.py
-INDEX_MIN_OBSTACLES = 7
+#: obstacle count from which :func:`obstacle_grid` indexes the obstacles. MoPICK's broad
+#: phase per call, scan against grid (scripts/bench_grid_threshold.py, load 2.8-3.1):
+#: 4-8 obstacles 0.42-0.43 against 0.56 us, the warehouse's 22 0.36 against 0.47 us, 20 around
+#: the robot 0.87 against 0.84 us, 36 1.28 against 0.96 us, 1,004 11.5 against 0.52 us
+INDEX_MIN_OBSTACLES = 32
 
 
 @njit(cache=True, inline="always")
@@ -243,22 +243,6 @@ def _column_shape(x, y, r, h):
     return sh
 
 
-@njit(cache=True, inline="always")
-def _obstacle_hit(o, parts, p, m, bases, pos, seg0, seg1, base_reach, base_height, base_exact,
-                  platform_reach, platform_exact, cable_radius, obstacles, shapes):
-    """:func:`may_collide_at`'s answer for obstacle ``o`` alone (status 0: nothing)."""
-    sh = shapes[o]
-    for j in range(p):
-        if _overlap(parts, j, obstacles, o) and column_hits(sh, bases[j, 0], bases[j, 1], base_reach[j], base_height[j]):
-            return (3 if base_exact[j] else 2), j, o
-    if _overlap(parts, p, obstacles, o) and sphere_hits(sh, pos, platform_reach):
-        return (3 if platform_exact else 2), p, o
-    for i in range(m):
-        if _overlap(parts, p + 1 + i, obstacles, o) and segment_hits(sh, seg0[i], seg1[i], cable_radius[i]):
-            return 2, p + 1 + i, o
-    return 0, -1, -1
-
-
 @njit(cache=True)
 def may_collide_at(a, b, L, u, pos, bases, cable_base, base_reach, base_height, base_exact,
                    platform_reach, platform_exact, cable_radius, exit_trim, anchor_trim, crossable,
@@ -309,10 +293,16 @@ def may_collide_at(a, b, L, u, pos, bases, cable_base, base_reach, base_height, 
     nx, ny = int(params[3]), int(params[4])
     if nx == 0:
         for o in range(obstacles.shape[0]):
-            st, ja, jb = _obstacle_hit(o, parts, p, m, bases, pos, seg0, seg1, base_reach, base_height, base_exact,
-                                       platform_reach, platform_exact, cable_radius, obstacles, shapes)
-            if st != 0:
-                return st, ja, jb
+            sh = shapes[o]
+            for j in range(p):
+                if (_overlap(parts, j, obstacles, o)
+                        and column_hits(sh, bases[j, 0], bases[j, 1], base_reach[j], base_height[j])):
+                    return (3 if base_exact[j] else 2), j, o
+            if _overlap(parts, p, obstacles, o) and sphere_hits(sh, pos, platform_reach):
+                return (3 if platform_exact else 2), p, o
+            for i in range(m):
+                if _overlap(parts, p + 1 + i, obstacles, o) and segment_hits(sh, seg0[i], seg1[i], cable_radius[i]):
+                    return 2, p + 1 + i, o
     else:
         # the robot's bounding box (NaN bounds skipped: a part with one meets nothing)
         U = p + 1 + m  # its row in parts
@@ -343,9 +333,23 @@ def may_collide_at(a, b, L, u, pos, bases, cable_base, base_reach, base_height, 
                         if (cx != max(_cell(obstacles[o, 0], x0, inv, nx), cx0)
                                 or cy != max(_cell(obstacles[o, 1], y0, inv, ny), cy0)):
                             continue
-                        st, ja, _ = _obstacle_hit(o, parts, p, m, bases, pos, seg0, seg1, base_reach, base_height,
-                                                  base_exact, platform_reach, platform_exact, cable_radius,
-                                                  obstacles, shapes)
+                        # the scan's body above, in the same order (written out: inlined as a
+                        # function it made the scan 3x slower, called it cost 0.1 us a check)
+                        sh = shapes[o]
+                        st, ja = 0, -1
+                        for j in range(p):
+                            if (_overlap(parts, j, obstacles, o)
+                                    and column_hits(sh, bases[j, 0], bases[j, 1], base_reach[j], base_height[j])):
+                                st, ja = (3 if base_exact[j] else 2), j
+                                break
+                        if st == 0 and _overlap(parts, p, obstacles, o) and sphere_hits(sh, pos, platform_reach):
+                            st, ja = (3 if platform_exact else 2), p
+                        if st == 0:
+                            for i in range(m):
+                                if (_overlap(parts, p + 1 + i, obstacles, o)
+                                        and segment_hits(sh, seg0[i], seg1[i], cable_radius[i])):
+                                    st, ja = 2, p + 1 + i
+                                    break
                         if st != 0:
                             best, best_st, best_a = o, st, ja
                             break
