@@ -9,7 +9,7 @@ smallest one in the same run; a table and log-log figures in OUT (default result
   cost flat (target: >= 50,000 checks/s at 1,000 obstacles). Each case is measured twice
   in the same run: with the broad phase's obstacle grid (as the planners run) and with its
   scan of every obstacle (the grid switched off, the broad phase before it), on the same
-  edges.
+  edges, ``--repeats`` times taking turns (medians).
 * ``bases``: capacity margin evaluations per second (batched, arrays in and out, and one
   call at a time through ``planner.margin``, whose Python shell builds the required wrench
   set on every call) for robots with 4 to 8 bases on a circle: ``point3`` (one cable per base,
@@ -29,7 +29,7 @@ kept from OUT/scaling.json, and the table and figures are written from all three
 
 Usage: python scripts/bench_scaling.py [--out results/scaling] [--obstacles 10,100,1000,10000]
        [--bases 4,5,6,7,8] [--edges 2000] [--floors 10,20,40,70,100] [--seeds 3]
-       [--floor-time 60] [--parts obstacles,bases,floors]
+       [--floor-time 60] [--parts obstacles,bases,floors] [--repeats 3]
 """
 
 from __future__ import annotations
@@ -99,7 +99,13 @@ def full_scan():
         broad_phase.INDEX_MIN_OBSTACLES = keep
 
 
-def obstacle_scaling(counts: list[int], edges: int) -> list[dict]:
+def _median_rate(runs: list[dict], kind: str) -> float:
+    return statistics.median(r[kind]["checks_per_second"] for r in runs)
+
+
+def obstacle_scaling(counts: list[int], edges: int, repeats: int = 1) -> list[dict]:
+    """Each case ``repeats`` times with the grid and with every obstacle scanned, taking
+    turns (ABBA); the rows give the medians (``*_runs``: every run)."""
     from bench_planning import edge_check_rate
 
     from planner.scenario import load_scenario
@@ -114,15 +120,21 @@ def obstacle_scaling(counts: list[int], edges: int) -> list[dict]:
         t0 = time.perf_counter()
         # the same spacing in metres as the smallest case (OMPL's resolution is a fraction of the extent)
         resolution = 0.005 * extent0 / StateSpaceMap(sc).space.getMaximumExtent()
-        r = edge_check_rate(sc, edges=edges, resolution=resolution)
-        with full_scan():
-            s = edge_check_rate(sc, edges=edges, resolution=resolution)
-        assert s["full"]["valid_edges"] == r["full"]["valid_edges"], (s["full"], r["full"])
+        runs = {"grid": [], "scan": []}
+        for k in range(repeats):
+            for kind in (("grid", "scan") if k % 2 == 0 else ("scan", "grid")):
+                with full_scan() if kind == "scan" else contextlib.nullcontext():
+                    runs[kind].append(edge_check_rate(sc, edges=edges, resolution=resolution))
+        valid = {r["full"]["valid_edges"] for rs in runs.values() for r in rs}
+        assert len(valid) == 1, valid  # the same answers with and without the grid
+
         rows.append({"extra_obstacles": n, "obstacles": len(sc.obstacles), "floor_m": (sc.floor[1] - sc.floor[0]).tolist(),
-                     "checks_per_second": r["full"]["checks_per_second"],
-                     "scan_checks_per_second": s["full"]["checks_per_second"],
-                     "trivial_checks_per_second": r["trivial"]["checks_per_second"],
-                     "valid_edges": r["full"]["valid_edges"], "seconds": time.perf_counter() - t0})
+                     "checks_per_second": _median_rate(runs["grid"], "full"),
+                     "scan_checks_per_second": _median_rate(runs["scan"], "full"),
+                     "trivial_checks_per_second": _median_rate(runs["grid"], "trivial"),
+                     "checks_per_second_runs": [r["full"]["checks_per_second"] for r in runs["grid"]],
+                     "scan_checks_per_second_runs": [r["full"]["checks_per_second"] for r in runs["scan"]],
+                     "valid_edges": valid.pop(), "seconds": time.perf_counter() - t0})
         print(f"[obstacles] {len(sc.obstacles):6d} obstacles: {rows[-1]['checks_per_second']:10.0f} checks/s "
               f"(every obstacle scanned {rows[-1]['scan_checks_per_second']:.0f}/s, "
               f"trivial checker {rows[-1]['trivial_checks_per_second']:.0f}/s)", flush=True)
@@ -273,6 +285,7 @@ def main(argv=None) -> int:
     ap.add_argument("--obstacles", default="10,100,1000,10000")
     ap.add_argument("--bases", default="4,5,6,7,8")
     ap.add_argument("--edges", type=int, default=2000)
+    ap.add_argument("--repeats", type=int, default=3, help="runs of each obstacle case (median)")
     ap.add_argument("--floors", default="10,20,40,70,100")
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--floor-time", type=float, default=60.0)
@@ -302,7 +315,8 @@ def main(argv=None) -> int:
             continue
         l0 = os.getloadavg()
         if part == "obstacles":
-            results[part] = obstacle_scaling([int(v) for v in args.obstacles.split(",") if v], args.edges)
+            results[part] = obstacle_scaling([int(v) for v in args.obstacles.split(",") if v], args.edges,
+                                             args.repeats)
         elif part == "bases":
             results[part] = base_scaling([int(v) for v in args.bases.split(",") if v])
         else:
@@ -336,7 +350,8 @@ def main(argv=None) -> int:
     lines += ["", "## Validity checks against the number of obstacles (MoPICK, mopick_test plus shelves)", "",
               "Checks/s with the broad phase's obstacle grid (as the planners run; from "
               f"{INDEX_MIN_OBSTACLES} obstacles on) and, on the same edges in the same run, with its scan of "
-              "every obstacle (the grid switched off: the broad phase before it).", "",
+              "every obstacle (the grid switched off: the broad phase before it); medians of "
+              f"{len(obs[0].get('checks_per_second_runs', [0]))} runs each, taking turns.", "",
               "| obstacles | floor [m] | checks/s | of the smallest case | every obstacle scanned [checks/s] | "
               "trivial checker [checks/s] |",
               "|---:|---|---:|---:|---:|---:|"]
