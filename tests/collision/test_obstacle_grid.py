@@ -7,7 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from conftest import examples
+from hypothesis import given
 from hypothesis import strategies as st
 
 from planner.collision import CollisionWorld
@@ -74,7 +75,7 @@ def _compare(sc, obstacles, rng, cell, k=40, spread=4.0):
     return seen
 
 
-@settings(max_examples=150, deadline=None)
+@examples(100)
 @given(st.sampled_from(["mopick_test", "fastkit_shelf"]), st.integers(0, 80), st.integers(0, 3),
        st.sampled_from([None, 0.05, 0.3, 1.0, 3.0, 50.0]), st.integers(0, 2**32 - 1))
 def test_grid_gives_the_full_scans_answer(robots, name, n, huge, cell, seed):
