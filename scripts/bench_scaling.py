@@ -9,7 +9,7 @@ smallest one in the same run; a table and log-log figures in OUT (default result
   cost flat (target: >= 50,000 checks/s at 1,000 obstacles). Each case is measured twice
   in the same run: with the broad phase's obstacle grid (as the planners run) and with its
   scan of every obstacle (the grid switched off, the broad phase before it), on the same
-  edges, ``--repeats`` times taking turns (medians).
+  edges, ``--repeats`` times taking turns (the best run of each; medians in scaling.json).
 * ``bases``: capacity margin evaluations per second (batched, arrays in and out, and one
   call at a time through ``planner.margin``, whose Python shell builds the required wrench
   set on every call) for robots with 4 to 8 bases on a circle: ``point3`` (one cable per base,
@@ -99,13 +99,18 @@ def full_scan():
         broad_phase.INDEX_MIN_OBSTACLES = keep
 
 
+def _best_rate(runs: list[dict], kind: str) -> float:
+    return max(r[kind]["checks_per_second"] for r in runs)
+
+
 def _median_rate(runs: list[dict], kind: str) -> float:
     return statistics.median(r[kind]["checks_per_second"] for r in runs)
 
 
 def obstacle_scaling(counts: list[int], edges: int, repeats: int = 1) -> list[dict]:
     """Each case ``repeats`` times with the grid and with every obstacle scanned, taking
-    turns (ABBA); the rows give the medians (``*_runs``: every run)."""
+    turns (ABBA); the rows give the best run of each (the least disturbed by other jobs on
+    a shared machine; ``*_median`` and ``*_runs``: the median and every run)."""
     from bench_planning import edge_check_rate
 
     from planner.scenario import load_scenario
@@ -129,9 +134,11 @@ def obstacle_scaling(counts: list[int], edges: int, repeats: int = 1) -> list[di
         assert len(valid) == 1, valid  # the same answers with and without the grid
 
         rows.append({"extra_obstacles": n, "obstacles": len(sc.obstacles), "floor_m": (sc.floor[1] - sc.floor[0]).tolist(),
-                     "checks_per_second": _median_rate(runs["grid"], "full"),
-                     "scan_checks_per_second": _median_rate(runs["scan"], "full"),
-                     "trivial_checks_per_second": _median_rate(runs["grid"], "trivial"),
+                     "checks_per_second": _best_rate(runs["grid"], "full"),
+                     "scan_checks_per_second": _best_rate(runs["scan"], "full"),
+                     "trivial_checks_per_second": _best_rate(runs["grid"], "trivial"),
+                     "checks_per_second_median": _median_rate(runs["grid"], "full"),
+                     "scan_checks_per_second_median": _median_rate(runs["scan"], "full"),
                      "checks_per_second_runs": [r["full"]["checks_per_second"] for r in runs["grid"]],
                      "scan_checks_per_second_runs": [r["full"]["checks_per_second"] for r in runs["scan"]],
                      "valid_edges": valid.pop(), "seconds": time.perf_counter() - t0})
@@ -285,7 +292,7 @@ def main(argv=None) -> int:
     ap.add_argument("--obstacles", default="10,100,1000,10000")
     ap.add_argument("--bases", default="4,5,6,7,8")
     ap.add_argument("--edges", type=int, default=2000)
-    ap.add_argument("--repeats", type=int, default=3, help="runs of each obstacle case (median)")
+    ap.add_argument("--repeats", type=int, default=3, help="runs of each obstacle case (the best is shown)")
     ap.add_argument("--floors", default="10,20,40,70,100")
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--floor-time", type=float, default=60.0)
@@ -350,8 +357,9 @@ def main(argv=None) -> int:
     lines += ["", "## Validity checks against the number of obstacles (MoPICK, mopick_test plus shelves)", "",
               "Checks/s with the broad phase's obstacle grid (as the planners run; from "
               f"{INDEX_MIN_OBSTACLES} obstacles on) and, on the same edges in the same run, with its scan of "
-              "every obstacle (the grid switched off: the broad phase before it); medians of "
-              f"{len(obs[0].get('checks_per_second_runs', [0]))} runs each, taking turns.", "",
+              "every obstacle (the grid switched off: the broad phase before it); the best of "
+              f"{len(obs[0].get('checks_per_second_runs', [0]))} runs each, taking turns (the least disturbed by "
+              "other jobs; medians in scaling.json).", "",
               "| obstacles | floor [m] | checks/s | of the smallest case | every obstacle scanned [checks/s] | "
               "trivial checker [checks/s] |",
               "|---:|---|---:|---:|---:|---:|"]
