@@ -1,5 +1,6 @@
-"""Segments (cables) against boxes and vertical cylinders, in numpy: exact distances for
-checks that report clearances, and conservative hit tests for pre-filters. The one home of
+"""Segments (cables) against boxes and vertical cylinders: exact distances for checks that
+report clearances (numpy), and conservative hit tests for pre-filters (compiled, one
+segment at a time, with array wrappers). The one home of
 these computations (the transcription's independent check and the iterative planner's
 collision pre-filter use them; FCL does the planners' exact collision checks).
 
@@ -11,6 +12,7 @@ vertical axis through (cx, cy).
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 
 def box_frame(center, size, yaw: float, inflate: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -79,51 +81,90 @@ def clip_below(x0: np.ndarray, x1: np.ndarray, z: float):
     return x0, x0 + s * (x1 - x0)
 
 
-def clip_to_slab(s0: np.ndarray, d: np.ndarray, lo, hi, t0: np.ndarray, t1: np.ndarray):
-    """Narrow the parameter ranges [t0, t1] of lines s0 + t d (arrays, one coordinate) to
+@njit(cache=True, inline="always")
+def _slab(s0, d, lo, hi, t0, t1):
+    """The parameter range [t0, t1] of the line s0 + t d (one coordinate) narrowed to
     where lo <= s0 + t d <= hi; an empty range has t0 > t1."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ta = (lo - s0) / d
-        tb = (hi - s0) / d
-    flat = np.abs(d) < 1e-15
-    inside = (s0 >= lo) & (s0 <= hi)
-    a = np.where(flat, np.where(inside, -np.inf, np.inf), np.minimum(ta, tb))
-    b = np.where(flat, np.where(inside, np.inf, -np.inf), np.maximum(ta, tb))
-    return np.maximum(t0, a), np.minimum(t1, b)
+    if abs(d) < 1e-15:
+        if lo <= s0 <= hi:
+            return t0, t1
+        return np.inf, -np.inf
+    ta = (lo - s0) / d
+    tb = (hi - s0) / d
+    return max(t0, min(ta, tb)), min(t1, max(ta, tb))
+
+
+@njit(cache=True, inline="always")
+def segment_may_hit_box(x0, y0, z0, x1, y1, z1, r, cx, cy, cz, hx, hy, hz, cos_yaw, sin_yaw) -> bool:
+    """Whether the segment (x0, y0, z0)-(x1, y1, z1) of radius ``r`` may touch the box
+    (centre, half extents, yaw by its cosine and sine): the segment meets the box grown by
+    r along every axis (slab test), a superset of the true contacts."""
+    dx0, dy0, dx1, dy1 = x0 - cx, y0 - cy, x1 - cx, y1 - cy
+    a0, b0, c0 = cos_yaw * dx0 + sin_yaw * dy0, -sin_yaw * dx0 + cos_yaw * dy0, z0 - cz
+    a1, b1, c1 = cos_yaw * dx1 + sin_yaw * dy1, -sin_yaw * dx1 + cos_yaw * dy1, z1 - cz
+    t0, t1 = _slab(a0, a1 - a0, -hx - r, hx + r, 0.0, 1.0)
+    t0, t1 = _slab(b0, b1 - b0, -hy - r, hy + r, t0, t1)
+    t0, t1 = _slab(c0, c1 - c0, -hz - r, hz + r, t0, t1)
+    return t0 <= t1
+
+
+@njit(cache=True, inline="always")
+def segment_hits_cylinder(x0, y0, z0, x1, y1, z1, r, cx, cy, zlo, zhi, radius) -> bool:
+    """Whether the segment of radius ``r`` comes within ``radius + r`` of the vertical axis
+    through (cx, cy) while between heights zlo - r and zhi + r."""
+    t0, t1 = _slab(z0, z1 - z0, zlo - r, zhi + r, 0.0, 1.0)
+    if not t0 <= t1:
+        return False
+    dx, dy = x1 - x0, y1 - y0
+    ax, ay = x0 + t0 * dx - cx, y0 + t0 * dy - cy
+    ex, ey = (t1 - t0) * dx, (t1 - t0) * dy
+    ee = ex * ex + ey * ey
+    t = min(max(-(ax * ex + ay * ey) / ee, 0.0), 1.0) if ee > 1e-30 else 0.0
+    qx, qy = ax + t * ex, ay + t * ey
+    return qx * qx + qy * qy <= (radius + r) ** 2
+
+
+@njit(cache=True)
+def _box_hits(P0, P1, R, cx, cy, cz, hx, hy, hz, cos_yaw, sin_yaw, out):
+    for k in range(P0.shape[0]):
+        out[k] = segment_may_hit_box(P0[k, 0], P0[k, 1], P0[k, 2], P1[k, 0], P1[k, 1], P1[k, 2], R[k],
+                                     cx, cy, cz, hx, hy, hz, cos_yaw, sin_yaw)
+
+
+@njit(cache=True)
+def _cylinder_hits(P0, P1, R, CX, CY, zlo, zhi, radius, out):
+    for k in range(P0.shape[0]):
+        out[k] = segment_hits_cylinder(P0[k, 0], P0[k, 1], P0[k, 2], P1[k, 0], P1[k, 1], P1[k, 2], R[k],
+                                       CX[k], CY[k], zlo, zhi, radius)
+
+
+def _flat(shape, *arrays):
+    """The arrays broadcast to ``shape`` (+ their trailing axis for points) and flattened."""
+    out = []
+    for a, pts in arrays:
+        a = np.asarray(a, dtype=float)
+        out.append(np.ascontiguousarray(np.broadcast_to(a, shape + (3,) if pts else shape).reshape((-1, 3) if pts else -1)))
+    return out
 
 
 def segments_may_hit_box(p0: np.ndarray, p1: np.ndarray, r, center, half, cos_yaw: float,
                          sin_yaw: float) -> np.ndarray:
-    """Whether segments p0-p1 (..., 3) of radius ``r`` (broadcast) may touch the box
-    (centre (3,), half extents (3,), yaw by its cosine and sine): the segment meets the
-    box grown by r along every axis (slab test), a superset of the true contacts."""
-    cx, cy, cz = center
-
-    def local(p):
-        dx, dy = p[..., 0] - cx, p[..., 1] - cy
-        return cos_yaw * dx + sin_yaw * dy, -sin_yaw * dx + cos_yaw * dy, p[..., 2] - cz
-
-    s0, s1 = local(p0), local(p1)
-    t0 = np.zeros(p0.shape[:-1])
-    t1 = np.ones(p0.shape[:-1])
-    for k, h in enumerate(half):
-        t0, t1 = clip_to_slab(s0[k], s1[k] - s0[k], -h - r, h + r, t0, t1)
-    return t0 <= t1
+    """:func:`segment_may_hit_box` of segments p0-p1 (..., 3) with radii ``r`` (broadcast):
+    bool (...)."""
+    p0, p1 = np.asarray(p0, dtype=float), np.asarray(p1, dtype=float)
+    shape = np.broadcast_shapes(p0.shape[:-1], p1.shape[:-1], np.shape(r))
+    P0, P1, R = _flat(shape, (p0, True), (p1, True), (r, False))
+    out = np.empty(len(R), dtype=np.bool_)
+    _box_hits(P0, P1, R, *(float(v) for v in center), *(float(v) for v in half), float(cos_yaw), float(sin_yaw), out)
+    return out.reshape(shape)
 
 
 def segments_hit_cylinder(p0: np.ndarray, p1: np.ndarray, r, cx, cy, zlo, zhi, radius) -> np.ndarray:
-    """Whether segments p0-p1 (..., 3) of radius ``r`` come within ``radius + r`` of the
-    vertical axis through (cx, cy) (scalars or arrays broadcast to the segments) while
-    between heights zlo - r and zhi + r."""
-    t0, t1 = clip_to_slab(p0[..., 2], p1[..., 2] - p0[..., 2], zlo - r, zhi + r,
-                          np.zeros(p0.shape[:-1]), np.ones(p0.shape[:-1]))
-    hit_z = t0 <= t1
-    t0, t1 = np.where(hit_z, t0, 0.0), np.where(hit_z, t1, 0.0)
-    d = p1[..., :2] - p0[..., :2]
-    axis = np.stack([np.broadcast_to(cx, t0.shape), np.broadcast_to(cy, t0.shape)], axis=-1)
-    A = p0[..., :2] + t0[..., None] * d - axis
-    E = (t1 - t0)[..., None] * d
-    ee = np.sum(E * E, axis=-1)
-    t = np.where(ee > 1e-30, np.clip(-np.sum(A * E, axis=-1) / np.where(ee > 1e-30, ee, 1.0), 0.0, 1.0), 0.0)
-    Q = A + t[..., None] * E
-    return hit_z & (np.sum(Q * Q, axis=-1) <= (radius + r) ** 2)
+    """:func:`segment_hits_cylinder` of segments p0-p1 (..., 3) with radii ``r`` and axes
+    (cx, cy) (scalars or arrays, broadcast): bool (...)."""
+    p0, p1 = np.asarray(p0, dtype=float), np.asarray(p1, dtype=float)
+    shape = np.broadcast_shapes(p0.shape[:-1], p1.shape[:-1], np.shape(r), np.shape(cx), np.shape(cy))
+    P0, P1, R, CX, CY = _flat(shape, (p0, True), (p1, True), (r, False), (cx, False), (cy, False))
+    out = np.empty(len(R), dtype=np.bool_)
+    _cylinder_hits(P0, P1, R, CX, CY, float(zlo), float(zhi), float(radius), out)
+    return out.reshape(shape)

@@ -120,13 +120,14 @@ import time as _time
 from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
+from numba import njit
 import shapely
 import shapely.ops
 
 from planner.collision.floor_plan import free_space
 from planner.errors import InputError
 from planner.model.config import Configuration
-from planner.collision.segment_shapes import segments_hit_cylinder, segments_may_hit_box
+from planner.collision.segment_shapes import segment_hits_cylinder, segment_may_hit_box
 from planner.planning.failure import Failure
 from planner.planning.path import Path, PathState
 from planner.planning.problem import PlanningProblem
@@ -600,6 +601,9 @@ class _HitFilter:
         self.platform_r = (float(pl.radius) if pl.size is None else 0.5 * float(np.linalg.norm(pl.size))) + 1e-6
         self.base_r = np.array([_body_radius(b) for b in robot.bases]) + 1e-6
         self.base_h = np.array([float(b.height) for b in robot.bases])
+        self.box_rows = np.array(self.boxes, dtype=float).reshape(-1, 8)
+        self.cyl_rows = np.array(self.cyls, dtype=float).reshape(-1, 5)
+        self.cable_base = np.ascontiguousarray(self.ra.cable_base, dtype=np.int64)
 
     def hits(self, poses: np.ndarray, bases: np.ndarray) -> np.ndarray:
         """(N,) bool for poses (N, n) and bases (N, p, 3): whether anything may touch."""
@@ -609,37 +613,73 @@ class _HitFilter:
         """(N,) number of (part, obstacle or base) pairs that may touch (without the
         platform-obstacle pairs when ``platform_obstacles`` is False)."""
         ra = self.ra
-        a = _exits(ra, bases)  # (N, m, 3)
-        b = _anchors(ra, poses)
-        pos = _anchors_origin(ra, poses)  # (N, 3)
-        r = self.cable_r[None, :]
+        a = np.ascontiguousarray(_exits(ra, bases))  # (N, m, 3)
+        b = np.ascontiguousarray(_anchors(ra, poses))
+        pos = np.ascontiguousarray(_anchors_origin(ra, poses))  # (N, 3)
         out = np.zeros(len(poses), dtype=np.int64)
-        for cx, cy, cz, hx, hy, hz, co, si in self.boxes:
-            out += np.sum(segments_may_hit_box(b, a, r, (cx, cy, cz), (hx, hy, hz), co, si), axis=1)
-            dx, dy = pos[:, 0] - cx, pos[:, 1] - cy
-            ex = np.maximum(np.abs(co * dx + si * dy) - hx, 0.0)
-            ey = np.maximum(np.abs(-si * dx + co * dy) - hy, 0.0)
-            ez = np.maximum(np.abs(pos[:, 2] - cz) - hz, 0.0)
-            if platform_obstacles:
-                out += ex * ex + ey * ey + ez * ez <= self.platform_r ** 2
-        for cx, cy, zlo, zhi, rad in self.cyls:
-            out += np.sum(segments_hit_cylinder(b, a, r, cx, cy, zlo, zhi, rad), axis=1)
-            if platform_obstacles:
-                out += self._sphere_column(pos, cx, cy, zlo, zhi, rad)
-        for k in range(bases.shape[1]):  # other bases' bodies
-            cx, cy = bases[:, k, 0][:, None], bases[:, k, 1][:, None]
-            others = ra.cable_base != k
-            if np.any(others):
-                hit = segments_hit_cylinder(b[:, others], a[:, others], r[:, others], cx, cy, 0.0, self.base_h[k],
-                                            self.base_r[k])
-                out += np.sum(hit, axis=1)
-            out += self._sphere_column(pos, bases[:, k, 0], bases[:, k, 1], 0.0, self.base_h[k], self.base_r[k])
+        _part_hit_counts(a, b, pos, np.ascontiguousarray(bases, dtype=float), self.cable_r, self.cable_base,
+                         self.box_rows, self.cyl_rows, self.base_r, self.base_h, self.platform_r,
+                         bool(platform_obstacles), out)
         return out
 
-    def _sphere_column(self, pos, cx, cy, zlo, zhi, rad):
-        ez = np.maximum(np.maximum(pos[:, 2] - zhi, zlo - pos[:, 2]), 0.0)
-        er = np.maximum(np.hypot(pos[:, 0] - cx, pos[:, 1] - cy) - rad, 0.0)
-        return er * er + ez * ez <= self.platform_r ** 2
+
+@njit(cache=True, inline="always")
+def _sphere_meets_column(px, py, pz, cx, cy, zlo, zhi, rad, r2) -> bool:
+    """Whether the sphere about (px, py, pz) of squared radius r2 meets the vertical
+    cylinder of radius ``rad`` about (cx, cy) over [zlo, zhi]."""
+    ez = max(max(pz - zhi, zlo - pz), 0.0)
+    er = max(math.hypot(px - cx, py - cy) - rad, 0.0)
+    return er * er + ez * ez <= r2
+
+
+@njit(cache=True)
+def _part_hit_counts(a, b, pos, bases, cable_r, cable_base, boxes, cyls, base_r, base_h, platform_r,
+                     platform_obstacles, out):
+    """:meth:`_HitFilter.count` compiled: for each of the N configurations (exits ``a`` and
+    anchors ``b`` (N, m, 3), platform origins ``pos`` (N, 3), ``bases`` (N, p, 3)), the
+    number of cables (radius ``cable_r``) that may touch each box (``boxes`` (nb, 8): centre,
+    half extents, cos and sin of the yaw) and cylinder (``cyls`` (nc, 5): cx, cy, zlo, zhi,
+    radius) and the body of each base they do not belong to (vertical cylinders ``base_r``,
+    ``base_h``), plus the platform's sphere (``platform_r``) against the obstacles (when
+    ``platform_obstacles``) and the bases' bodies; into ``out`` (N,)."""
+    N, m = a.shape[0], a.shape[1]
+    p = bases.shape[1]
+    r2 = platform_r * platform_r
+    for q in range(N):
+        n = 0
+        px, py, pz = pos[q, 0], pos[q, 1], pos[q, 2]
+        for o in range(boxes.shape[0]):
+            cx, cy, cz, hx, hy, hz, co, si = (boxes[o, 0], boxes[o, 1], boxes[o, 2], boxes[o, 3], boxes[o, 4],
+                                              boxes[o, 5], boxes[o, 6], boxes[o, 7])
+            for i in range(m):
+                if segment_may_hit_box(b[q, i, 0], b[q, i, 1], b[q, i, 2], a[q, i, 0], a[q, i, 1], a[q, i, 2],
+                                       cable_r[i], cx, cy, cz, hx, hy, hz, co, si):
+                    n += 1
+            if platform_obstacles:
+                dx, dy = px - cx, py - cy
+                ex = max(abs(co * dx + si * dy) - hx, 0.0)
+                ey = max(abs(-si * dx + co * dy) - hy, 0.0)
+                ez = max(abs(pz - cz) - hz, 0.0)
+                if ex * ex + ey * ey + ez * ez <= r2:
+                    n += 1
+        for o in range(cyls.shape[0]):
+            cx, cy, zlo, zhi, rad = cyls[o, 0], cyls[o, 1], cyls[o, 2], cyls[o, 3], cyls[o, 4]
+            for i in range(m):
+                if segment_hits_cylinder(b[q, i, 0], b[q, i, 1], b[q, i, 2], a[q, i, 0], a[q, i, 1], a[q, i, 2],
+                                         cable_r[i], cx, cy, zlo, zhi, rad):
+                    n += 1
+            if platform_obstacles and _sphere_meets_column(px, py, pz, cx, cy, zlo, zhi, rad, r2):
+                n += 1
+        for k in range(p):  # other bases' bodies
+            cx, cy = bases[q, k, 0], bases[q, k, 1]
+            for i in range(m):
+                if cable_base[i] != k and segment_hits_cylinder(b[q, i, 0], b[q, i, 1], b[q, i, 2], a[q, i, 0],
+                                                                a[q, i, 1], a[q, i, 2], cable_r[i], cx, cy, 0.0,
+                                                                base_h[k], base_r[k]):
+                    n += 1
+            if _sphere_meets_column(px, py, pz, cx, cy, 0.0, base_h[k], base_r[k], r2):
+                n += 1
+        out[q] = n
 
 
 def _anchors_origin(ra, poses: np.ndarray) -> np.ndarray:

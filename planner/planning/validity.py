@@ -70,7 +70,7 @@ def classify_config(pose, bases, cables, margin, collision):
     model_code, cable_base, exit_local, anchor_local, lmin, lmax = cables
     zono, tables, rws, facets_only, margin_min = margin
     (base_reach, base_height, base_exact, platform_reach, platform_exact, cable_r, exit_trim, anchor_trim,
-     crossable, obstacles, shapes, d_min) = collision
+     crossable, obstacles, shapes, grid, d_min) = collision
     a, b, L, u = cable_geometry_of(model_code, cable_base, exit_local, anchor_local, pose, bases)
     mu = np.nan
     for i in range(L.shape[0]):
@@ -84,7 +84,7 @@ def classify_config(pose, bases, cables, margin, collision):
     pos, _ = platform_frame(model_code, pose)
     st, _, _ = may_collide_at(a, b, L, u, pos, bases, cable_base, base_reach, base_height, base_exact,
                               platform_reach, platform_exact, cable_r, exit_trim, anchor_trim, crossable,
-                              obstacles, shapes, d_min)
+                              obstacles, shapes, grid, d_min)
     if st == 1:
         return D_MIN, mu
     if st == 3 or st == 4:
@@ -189,7 +189,7 @@ class ValidityChecker:
                   float(self.margin_min))
         collision = (w.base_reach, w.base_height, w.base_exact, float(w.platform_reach), bool(w.platform_exact),
                      w.cable_radii, END_TRIM, float(w.anchor_trim), w.crossable_matrix, w.box_table,
-                     w.shape_table, float(w.d_min))
+                     w.shape_table, w.grid, float(w.d_min))
         return cables, margin, collision
 
     def resolve(self, code: int, config: Configuration) -> bool:
