@@ -1,7 +1,8 @@
 """Sequencing a shift, measured (issue 19 D6): a generated shift of N orders (default 20) in
 the warehouse scenario and in seeded generated rooms (planner/rooms/), each run twice by
-the job runner, once in the sequence the job chooses (CP-SAT on estimated durations) and
-once in the written order; the real duration of the orders (planned, timed, verified)
+the job runner, once in the sequence the job chooses (CP-SAT on estimated durations,
+refined by the real durations as the job runs: planner/jobs/refine.py) and once in the
+written order; the real duration of the orders (planned, timed, verified)
 against each other and against the estimate, with planning and wall times. Writes
 OUT/summary.md, OUT/shift.csv, OUT/shift.json and OUT/shift.png (default results/shift/).
 
@@ -83,7 +84,7 @@ def run_item(item: Item, threads: int | None = None) -> dict:
 
     set_threads(threads)
     job = scene_job(item.scene, item.orders, item.seed, item.index, item.budget, item.time_limit)
-    check_orders(job)
+    job = check_orders(job)
     t0 = time.perf_counter()
     planned = plan_shift(job, optimize=item.variant == "optimised")
     rep = run_job(planned, Path(item.runs) / f"{item.scene}-{item.variant}", progress=lambda line: None,
@@ -96,7 +97,10 @@ def run_item(item: Item, threads: int | None = None) -> dict:
             "estimate": planned.shift.estimate, "written_estimate": planned.shift.written_estimate,
             "real": tl["orders_duration"], "status": planned.shift.status, "solve_time": planned.shift.solve_time,
             "planning_time": sum(t.planning_time for t in tasks), "wall_time": time.perf_counter() - t0,
-            "base_distance": sum(tl["base_distance"]), "sequence": list(planned.shift.steps)}
+            "base_distance": sum(tl["base_distance"]), "initial_sequence": list(planned.shift.steps),
+            "sequence": list(rep.shift.steps), "final_estimate": rep.shift.final_estimate,
+            "executed_estimate": rep.shift.executed_estimate, "resolves": rep.shift.resolves,
+            "resequenced": rep.shift.resequenced, "ratio": rep.shift.ratio}
 
 
 def write_results(rows: list[dict], out: Path, args) -> None:
@@ -105,7 +109,8 @@ def write_results(rows: list[dict], out: Path, args) -> None:
 
     out.mkdir(parents=True, exist_ok=True)
     cols = ["scene", "variant", "orders", "tasks", "done", "estimate", "written_estimate", "real", "status",
-            "solve_time", "planning_time", "wall_time", "base_distance"]
+            "solve_time", "planning_time", "wall_time", "base_distance", "executed_estimate", "final_estimate",
+            "resolves", "resequenced", "ratio"]
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=cols, extrasaction="ignore", lineterminator="\n")
     w.writeheader()
@@ -118,10 +123,15 @@ def write_results(rows: list[dict], out: Path, args) -> None:
     by = {(r["scene"], r["variant"]): r for r in rows}
     lines = ["# A shift's sequence, measured", "", f"`{command.strip()}` (issue 19 D6). {args.orders} orders per "
              "scene; each scene run twice by the job runner: in the sequence CP-SAT chose on the estimated "
-             "durations, and in the written order. Durations are the orders' tasks' real trajectory durations "
-             "(planned by RRTConnect, a 3x longer RRTConnect as fallback, timed by toppra, verified), summed.", "",
-             "| scene | sequence | tasks done | estimated [s] | real [s] | real / estimated | planning [s] | "
-             "wall [s] | driven by the bases [m] |", "|---|---|---|---|---|---|---|---|---|"]
+             "durations, refined as the job runs (the real durations of the legs planned so far replace their "
+             "estimates, the others are calibrated, and the rest of the shift is solved again when a leg changed "
+             "by more than 25 %), and in the written order (not refined). Durations are the orders' tasks' real "
+             "trajectory durations (planned by RRTConnect, a 3x longer RRTConnect as fallback, timed by toppra, "
+             "verified), summed. Estimated (initial): the first sequence on the first estimate; estimated (final): "
+             "the executed sequence on the final refined matrix.", "",
+             "| scene | sequence | tasks done | estimated (initial) [s] | estimated (final) [s] | real [s] | "
+             "real / estimated (initial) | re-solves (changed) | planning [s] | wall [s] | driven by the bases [m] |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for s in scenes:
         for v in VARIANTS:
             r = by.get((s, v))
@@ -129,7 +139,8 @@ def write_results(rows: list[dict], out: Path, args) -> None:
                 continue
             ratio = r["real"] / r["estimate"] if r["estimate"] > 0 else float("nan")
             lines.append(f"| {s} | {v} ({r['status']}) | {r['done']}/{r['tasks']} | {r['estimate']:.1f} | "
-                         f"{r['real']:.1f} | {ratio:.2f} | {r['planning_time']:.1f} | {r['wall_time']:.0f} | "
+                         f"{r['final_estimate']:.1f} | {r['real']:.1f} | {ratio:.2f} | {r['resolves']} "
+                         f"({r['resequenced']}) | {r['planning_time']:.1f} | {r['wall_time']:.0f} | "
                          f"{r['base_distance']:.1f} |")
     lines += ["", "Optimised against written, per scene (real durations compare only when both runs did every "
               "task):", ""]
@@ -143,6 +154,14 @@ def write_results(rows: list[dict], out: Path, args) -> None:
                      f"({100 * (1 - o['estimate'] / w_['estimate']):.0f} % shorter); real {o['real']:.1f} s vs "
                      f"{w_['real']:.1f} s ({gain:.0f} % shorter)" + ("" if both else
                      f"; NOT comparable: not every task done ({'; '.join(o['not_done'] + w_['not_done'])})"))
+    lines += ["", "Sequences (initial, then executed when the refinement changed it):", ""]
+    for s in scenes:
+        r = by.get((s, "optimised"))
+        if r is None:
+            continue
+        lines.append(f"- {s}: {' → '.join(r['initial_sequence'])}")
+        if r["sequence"] != r["initial_sequence"]:
+            lines.append(f"  - executed: {' → '.join(r['sequence'])}")
     write_text_atomic(out / "summary.md", "\n".join(lines) + "\n")
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(2.2 + 1.8 * len(scenes), 4))

@@ -48,9 +48,12 @@ class OrderSpec(_Spec):
 
 class SequencingSpec(_Spec):
     optimize: Annotated[bool, Strict()] = True
-    max_parts: Annotated[int, Strict(), Field(ge=1, le=10)] = 1
+    max_parts: Annotated[int, Strict(), Field(ge=1, le=10)] | None = None
     max_payload: Positive | None = None
     budget: Annotated[Finite, Field(gt=0, le=600)] = 5.0
+    refine: Annotated[bool, Strict()] = True
+    refine_tolerance: Annotated[Finite, Field(ge=0, le=10)] = 0.25
+    refine_budget: Annotated[Finite, Field(gt=0, le=600)] = 0.5
 
 
 class FallbackSpec(_Spec):
@@ -185,22 +188,49 @@ def job_from_dict(raw: dict, source: str = "<memory>", base_dir: Path | None = N
         orders.append(Order(k, o.part, float(o.mass), o.pick, o.place, float(o.priority),
                             None if o.deadline is None else float(o.deadline)))
     q = spec.sequencing
-    if q.max_parts > 1 and q.max_payload is None:
-        raise InputError(source, "sequencing.max_payload", f"carrying up to {q.max_parts} parts needs the mass [kg] "
-                         "the robot may carry at once (every station is checked to hold it)")
-    if q.max_payload is not None:
+    max_parts, max_payload, capacity = job_capacity(scenario.robot, q.max_parts, q.max_payload, source)
+    if max_payload is not None:
         for o in orders:
-            if o.mass > q.max_payload:
+            if o.mass > max_payload:
                 raise InputError(source, f"orders[{o.index}].mass", f"order of {o.part!r}: {o.mass:g} kg is more "
-                                 f"than sequencing.max_payload {q.max_payload:g} kg")
+                                 f"than the {max_payload:g} kg the platform may carry ({capacity})")
     p, tm = spec.planner, spec.timing
     fallbacks = tuple((f.name, None if f.time is None else float(f.time)) for f in p.fallbacks)
     return Job(spec.name, scenario, tuple(tasks),
                PlannerSettings(p.name, None if p.time is None else float(p.time), int(p.seed), p.objective, fallbacks),
                TimingSettings(tm.method, float(tm.rate), None if tm.duration is None else float(tm.duration), bool(tm.dynamic)),
                spec.export.dir, source, tuple(orders), dict(stations),
-               SequencingSettings(bool(q.optimize), int(q.max_parts),
-                                  None if q.max_payload is None else float(q.max_payload), float(q.budget)))
+               SequencingSettings(bool(q.optimize), max_parts, max_payload, float(q.budget),
+                                  bool(q.refine), float(q.refine_tolerance), float(q.refine_budget),
+                                  capacity=capacity))
+
+
+def job_capacity(robot, max_parts: int | None, max_payload: float | None, source: str) -> tuple[int, float | None, str]:
+    """(parts, total mass [kg] or None: any one part's, where that comes from) the job's
+    orders may load on the platform at once: the robot file's ``platform.max_parts`` and
+    ``platform.max_payload``, lowered by the job's ``sequencing.max_parts`` and
+    ``.max_payload``; a job asking for more than the robot allows is an :class:`InputError`
+    naming the job file and the field. (The stations' margins may lower it further:
+    :func:`planner.jobs.shift.check_orders`.)"""
+    plat = robot.platform
+    if max_parts is not None and max_parts > plat.max_parts:
+        raise InputError(source, "sequencing.max_parts", f"{max_parts} parts at once: more than the robot "
+                         f"{robot.name!r} ({robot.source}) carries, platform.max_parts = {plat.max_parts} (a job may "
+                         "only lower it)")
+    if max_payload is not None and plat.max_payload is not None and max_payload > plat.max_payload:
+        raise InputError(source, "sequencing.max_payload", f"{max_payload:g} kg at once: more than the robot "
+                         f"{robot.name!r} ({robot.source}) carries, platform.max_payload = {plat.max_payload:g} kg "
+                         "(a job may only lower it)")
+    parts = plat.max_parts if max_parts is None else int(max_parts)
+    masses = [float(m) for m in (plat.max_payload, max_payload) if m is not None]
+    payload = min(masses) if masses else None
+    by = []
+    if max_parts is not None and max_parts < plat.max_parts:
+        by.append("sequencing.max_parts")
+    if max_payload is not None and (plat.max_payload is None or max_payload < plat.max_payload):
+        by.append("sequencing.max_payload")
+    what = f"{parts} part{'s' if parts > 1 else ''}" + ("" if payload is None else f", {payload:g} kg")
+    return parts, payload, f"{what}: the robot file's platform" + (f", lowered by {' and '.join(by)}" if by else "")
 
 
 def load_job(path: str | Path) -> Job:

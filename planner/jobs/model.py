@@ -61,13 +61,24 @@ class Order:
 class SequencingSettings:
     """How the orders are sequenced (:mod:`planner.jobs.sequencing`): ``optimize`` (False:
     the written order); ``max_parts`` carried at once; ``max_payload`` [kg] carried at once
-    (None: the heaviest single order; with ``max_parts`` > 1 it must be given, and every
-    station must hold it); ``budget`` the solver's deterministic time limit."""
+    (None: the heaviest single order; with ``max_parts`` > 1 it is given); both from the
+    robot file's platform, lowered by the job file, and by the stations' margins
+    (:func:`planner.jobs.shift.check_orders`: every station must have a base layout that
+    holds ``max_payload``, else one part at a time; ``margins_checked`` once done);
+    ``capacity`` says where they come from; ``budget`` the solver's deterministic time limit; ``refine``
+    re-sequences the orders not yet run as the real durations of the legs planned so far
+    replace their estimates (:mod:`planner.jobs.refine`) whenever a leg of the rest changes
+    by more than ``refine_tolerance`` (relative), each re-solve with ``refine_budget``."""
 
     optimize: bool = True
     max_parts: int = 1
     max_payload: float | None = None
     budget: float = 5.0
+    refine: bool = True
+    refine_tolerance: float = 0.25
+    refine_budget: float = 0.5
+    capacity: str = ""
+    margins_checked: bool = False
 
 
 @dataclass(frozen=True)

@@ -124,10 +124,18 @@ class JobReport:
                  f"{len(self.tasks)} tasks done in {self.wall_time:.1f} s; makespan {tl['makespan']:.1f} s.", ""]
         if self.shift is not None:
             sh = self.shift
-            lines += [f"Orders sequenced ({sh.status}, {sh.solve_time:.2f} s): {' → '.join(sh.steps)}.", "",
-                      "| orders | estimated [s] | real [s] |", "|---|---|---|",
-                      f"| chosen sequence | {sh.estimate:.1f} | {tl['orders_duration']:.1f} |",
-                      f"| written order | {sh.written_estimate:.1f} | - |", ""]
+            first = tuple(sh.initial_steps) or tuple(sh.steps)
+            lines += [f"Orders sequenced ({sh.status}, {sh.solve_time:.2f} s): {' → '.join(first)}.", ""]
+            if tuple(sh.steps) != first:
+                lines += [f"Executed, re-sequenced on real durations: {' → '.join(sh.steps)}.", ""]
+            lines += [f"Re-solved {sh.resolves} times on the real durations of the legs planned so far "
+                      f"({sh.measured_legs} legs measured, real / estimated {sh.ratio:.2f}); {sh.resequenced} "
+                      "changed the sequence.", "",
+                      "| orders | estimated [s] | refined [s] | real [s] |", "|---|---|---|---|",
+                      f"| chosen sequence | {sh.estimate:.1f} | - | - |",
+                      f"| executed sequence | {_num(sh.executed_estimate)} | {_num(sh.final_estimate)} | "
+                      f"{tl['orders_duration']:.1f} |",
+                      f"| written order | {sh.written_estimate:.1f} | - | - |", ""]
             if any(d is not None for d in sh.deadlines):
                 lines += [f"Deadlines missed: {', '.join(tl['late']) or 'none'}.", ""]
         lines += ["| base | driven [m] | driving [s] | idle [s] |", "|---|---|---|---|"]
@@ -142,6 +150,10 @@ class JobReport:
             lines.append(f"| {t.label} | {status} | {t.planner} | {t.planning_time:.2f} | {t0:.1f} | {dur} | {mu} | "
                          f"{', '.join(t.files) or '-'} |")
         return "\n".join(lines) + "\n"
+
+
+def _num(x) -> str:
+    return "-" if x is None else f"{x:.1f}"
 
 
 def task_scenario(scenario: Scenario, task: Task, start, carried: float, after: float | None = None) -> Scenario:
@@ -319,7 +331,7 @@ def run_job(job: Job, out: str | os.PathLike | None = None, progress: Callable[[
         raise ValueError(f"effort must be one of {EFFORTS}, got {effort!r}")
     say = progress or LOG.info
     check_tasks(job)  # before anything is planned or written
-    check_orders(job)
+    job = check_orders(job)  # the stations' margins may lower the capacity
     check_output_dir(job, out)
     out_dir = output_dir(job, out)
     previous = mf.read_manifest(out_dir) if resume else {}
@@ -331,13 +343,31 @@ def run_job(job: Job, out: str | os.PathLike | None = None, progress: Callable[[
     out_dir.mkdir(parents=True, exist_ok=True)
     sc = job.scenario
     base_key = mf.job_key(job, effort, figures)
-    deps = dependencies(job.tasks)
+    tasks = list(job.tasks)
+    deps = dependencies(tasks)
     current, carrying = sc.start, {}
     results: list[TaskResult] = []
     entries: list[dict] = []
-    n = len(job.tasks)
-    estimates = job.shift.task_estimates if job.shift is not None else ()
-    for task in job.tasks:
+    n = len(tasks)
+    refiner = None
+    if job.shift is not None:
+        from planner.jobs.refine import Refiner
+
+        refiner = Refiner(job)
+    k = -1
+    while k + 1 < len(tasks):
+        if refiner is not None and 0 <= k < len(refiner.nodes):  # after order task k
+            res = results[k]
+            refiner.observe(tasks[k], res.status, res.duration, res.payload,
+                            res.status in ("done", "timing_failed"))
+            changed = refiner.resequence(k, tasks, [r.status for r in results], float(sum(carrying.values())))
+            if changed is not None:
+                tasks = changed
+                deps = dependencies(tasks)
+                say(f"{job.name}: {refiner.events[-1]}")
+        k += 1
+        task = tasks[k]
+        estimates = refiner.task_estimates() if refiner is not None else ()
         head = f"[{task.index + 1}/{n}] {job.name}: {task.label}"
         key = mf.task_key(base_key, task, current.platform, current.bases, carrying)
         old = previous.get(key)
@@ -428,6 +458,15 @@ def run_job(job: Job, out: str | os.PathLike | None = None, progress: Callable[[
         results.append(res)
         entries.append(mf.entry(key, dataclasses.asdict(res), current.platform, current.bases, carrying))
         mf.write_manifest(out_dir, job, entries)
+    if refiner is not None and results:
+        res = results[-1]
+        if len(results) <= len(refiner.nodes):  # the last task was an order's
+            refiner.observe(tasks[len(results) - 1], res.status, res.duration, res.payload,
+                            res.status in ("done", "timing_failed"))
+        job = dataclasses.replace(job, tasks=tuple(tasks), shift=refiner.final(job.shift, tasks))
+        if job.shift.resolves:
+            say(f"{job.name}: {job.shift.resolves} re-solves on real durations, {job.shift.resequenced} changed the "
+                f"sequence; estimated {job.shift.estimate:.1f} s first, {job.shift.final_estimate:.1f} s refined")
     report = JobReport(job.name, job.source, str(out_dir), results, time.perf_counter() - t0, effort,
                        shift=job.shift, n_robot_bases=sc.robot.p, base_names=[b.name for b in sc.robot.bases])
     if figures:

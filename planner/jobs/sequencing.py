@@ -97,13 +97,20 @@ def written_sequence(n: int) -> tuple[int, ...]:
 
 
 def solve(cost: np.ndarray, masses, max_parts: int = 1, max_mass: float = np.inf, deadlines=None, priority=None,
-          budget: float = 5.0, hint=None) -> Sequence:
+          budget: float = 5.0, hint=None, done=(), carried=(), elapsed: float = 0.0) -> Sequence:
     """The best visiting order (see the module docstring) of the ``(2n+2, 2n+2)`` matrix
     ``cost`` [s]; ``masses`` (n,) [kg]; ``deadlines`` (n,) [s] (inf: none); ``priority`` (n,)
     weights >= 0; ``budget`` CP-SAT's deterministic time limit (about seconds of one core);
     ``hint`` a visiting order to start from (default the written one). Raises
     :class:`NoSequence` when the solver proves no order meets the constraints or finds none
-    within the budget."""
+    within the budget.
+
+    The rest of a shift under way: ``done`` the orders (0-based) already picked and placed,
+    ``carried`` those picked and not yet placed (their parts are on the platform at the
+    start, and count against the capacity), ``elapsed`` [s] the time already spent (the
+    deadlines count from the shift's start); row 0 of ``cost`` is then the legs from where
+    the robot stands. The sequence visits only the other nodes; its ``duration`` and
+    ``objective`` count from node 0 (see :func:`remaining_cost`)."""
     from ortools.sat.python import cp_model
 
     cost = np.asarray(cost, dtype=float)
@@ -116,8 +123,12 @@ def solve(cost: np.ndarray, masses, max_parts: int = 1, max_mass: float = np.inf
     masses = np.asarray(masses, dtype=float)
     deadlines = np.full(n, np.inf) if deadlines is None else np.asarray(deadlines, dtype=float)
     priority = np.zeros(n) if priority is None else np.asarray(priority, dtype=float)
-    if n == 0:
-        d = float(cost[0, 1])
+    done, carried = {int(i) for i in done}, {int(i) for i in carried}
+    if done & carried or not done | carried <= set(range(n)):
+        raise ValueError("done and carried must be disjoint sets of orders 0..n-1")
+    skipped = {1 + i for i in done | carried} | {n + 1 + i for i in done}
+    if n == 0 or len(done) == n:
+        d = float(cost[0, -1])
         return Sequence((), d, d, "optimal")
     C = np.rint(cost * TICKS).astype(np.int64)
     horizon = int(C.max(axis=1).sum()) + 1
@@ -128,11 +139,15 @@ def solve(cost: np.ndarray, masses, max_parts: int = 1, max_mass: float = np.inf
         for j in range(N):
             if i == j or j == 0 and i != end or i == end and j != 0 or i == 0 and j == end:
                 continue
-            if j > n and j != end and i == 0:
+            if j > n and j != end and i == 0 and j - n - 1 not in carried:
                 continue  # a place cannot come first
+            if i in skipped or j in skipped:
+                continue
             lit = m.NewBoolVar(f"x{i}_{j}")
             x[i, j] = lit
             arcs.append((i, j, lit))
+    for k in sorted(skipped):
+        arcs.append((k, k, m.NewConstant(1)))  # off the circuit
     m.Add(x[end, 0] == 1)
     m.AddCircuit(arcs)
     t = [m.NewIntVar(0, horizon, f"t{i}") for i in range(N)]
@@ -141,8 +156,11 @@ def solve(cost: np.ndarray, masses, max_parts: int = 1, max_mass: float = np.inf
     grams = np.rint(masses * 1000).astype(np.int64)
     cap = int(np.floor(max_mass * 1000 + 1e-6)) if np.isfinite(max_mass) else int(grams.sum())
     load = [m.NewIntVar(0, max(cap, 0), f"g{i}") for i in range(N)]
-    for v in (t[0], pos[0], parts[0], load[0]):
+    for v in (t[0], pos[0]):
         m.Add(v == 0)
+    on_board = sorted(carried)
+    m.Add(parts[0] == len(on_board))
+    m.Add(load[0] == int(sum(int(np.rint(masses[i] * 1000)) for i in on_board)))
     delta = np.zeros(N, dtype=np.int64)
     dmass = np.zeros(N, dtype=np.int64)
     delta[1:n + 1], delta[n + 1:2 * n + 1] = 1, -1
@@ -155,15 +173,19 @@ def solve(cost: np.ndarray, masses, max_parts: int = 1, max_mass: float = np.inf
         m.Add(parts[j] == parts[i] + int(delta[j])).OnlyEnforceIf(lit)
         m.Add(load[j] == load[i] + int(dmass[j])).OnlyEnforceIf(lit)
     for i in range(n):
-        m.Add(pos[1 + i] < pos[n + 1 + i])
+        if i in done:
+            continue
+        if i not in carried:
+            m.Add(pos[1 + i] < pos[n + 1 + i])
         if np.isfinite(deadlines[i]):
-            m.Add(t[n + 1 + i] <= int(np.floor(deadlines[i] * TICKS + 1e-6)))
+            m.Add(t[n + 1 + i] <= int(np.floor((deadlines[i] - elapsed) * TICKS + 1e-6)))
     # priorities scaled to integers: 1/1000 of a weight unit is the resolution
     w = np.rint(priority * 1000).astype(np.int64)
-    m.Minimize(1000 * t[end] + sum(int(w[i]) * t[n + 1 + i] for i in range(n)))
-    start = tuple(hint) if hint is not None else written_sequence(n)
+    m.Minimize(1000 * t[end] + sum(int(w[i]) * t[n + 1 + i] for i in range(n) if i not in done))
+    rest = sorted(set(range(1, 2 * n + 1)) - skipped)
+    start = tuple(hint) if hint is not None else tuple(k for k in written_sequence(n) if k not in skipped)
     path = [0, *start, end]
-    if sorted(start) == list(range(1, 2 * n + 1)):
+    if sorted(start) == rest:
         on = set(zip(path[:-1], path[1:]))
         for (i, j), lit in x.items():
             if j != 0:
@@ -181,5 +203,19 @@ def solve(cost: np.ndarray, masses, max_parts: int = 1, max_mass: float = np.inf
     while k != end:
         nodes.append(k)
         k = nxt[k]
-    duration, objective = evaluate(cost, nodes, priority)
+    duration, objective = remaining_cost(cost, nodes, priority)
     return Sequence(tuple(nodes), duration, objective, "optimal" if status == cp_model.OPTIMAL else "feasible")
+
+
+def remaining_cost(cost: np.ndarray, nodes, priority=None, elapsed: float = 0.0) -> tuple[float, float]:
+    """(duration [s], objective [s]) of visiting ``nodes`` (any subset of 1..2n, in order)
+    from node 0 to the end node: the duration from node 0, and it plus
+    ``sum(priority[i] * completion[i])`` over the places visited, completion counted from
+    the shift's start (``elapsed`` [s] before node 0). With every node, :func:`evaluate`."""
+    t = completion_times(cost, nodes)
+    n = (len(cost) - 2) // 2
+    duration = float(t[-1])
+    if priority is None or n == 0:
+        return duration, duration
+    extra = sum(float(priority[node - n - 1]) * (elapsed + float(tk)) for node, tk in zip(nodes, t) if node > n)
+    return duration, duration + float(extra)

@@ -37,7 +37,20 @@ class ShiftPlan:
     [s] per order task, in sequence; ``status`` ``optimal``, ``feasible`` or ``written``
     (not optimised); ``solve_time`` [s] of estimating and solving; ``speed`` [m/s] the
     estimate's driving speed; ``unrouted`` station pairs the estimate joined by a straight
-    line; ``deadlines`` [s] per order task (its order's, on places; None elsewhere)."""
+    line; ``deadlines`` [s] per order task (its order's, on places; None elsewhere).
+
+    After the job has run (:func:`planner.jobs.runner.run_job`, with ``sequencing.refine``:
+    :mod:`planner.jobs.refine`), ``steps``, ``nodes``, ``task_estimates`` and ``deadlines``
+    are those of the sequence executed; ``initial_steps`` and ``initial_nodes`` the sequence
+    first chosen, ``estimate`` its estimated duration; ``resolves`` how many times the rest of
+    the shift was solved again on refined durations and ``resequenced`` how many of those
+    changed the sequence; ``final_estimate`` [s] the executed sequence's duration on the
+    final refined matrix (real durations of the legs measured, the others' estimates times
+    ``ratio``, the calibration of real over estimated durations of the measured legs) and
+    ``executed_estimate`` [s] on the initial estimate; ``measured_legs`` the distinct legs
+    measured. ``max_parts``, ``max_payload`` [kg] what the sequence may carry at once and
+    ``capacity`` why (the robot file, lowered by the job or the stations' margins). ``cost``
+    the estimated matrix (not in :meth:`to_dict`)."""
 
     steps: tuple[str, ...]
     nodes: tuple[int, ...]
@@ -50,9 +63,25 @@ class ShiftPlan:
     unrouted: int = 0
     #: per order task in sequence, its order's deadline [s] on its place (None elsewhere)
     deadlines: tuple[float | None, ...] = ()
+    initial_steps: tuple[str, ...] = ()
+    initial_nodes: tuple[int, ...] = ()
+    resolves: int = 0
+    resequenced: int = 0
+    final_estimate: float | None = None
+    executed_estimate: float | None = None
+    ratio: float = 1.0
+    measured_legs: int = 0
+    #: what the sequence may carry at once and where that comes from (the robot file, the
+    #: job, the stations' margins)
+    max_parts: int = 1
+    max_payload: float | None = None
+    capacity: str = ""
+    cost: tuple = dataclasses.field(default=(), repr=False, compare=False)
 
     def to_dict(self) -> dict:
-        return dataclasses.asdict(self)
+        d = dataclasses.asdict(self)
+        d.pop("cost")
+        return d
 
 
 def _order_scenario(job: Job, payload_out):
@@ -65,10 +94,15 @@ def _order_scenario(job: Job, payload_out):
     return dataclasses.replace(job.scenario, waypoints=tuple(wps), transcription=None, initial_payload=0.0)
 
 
-def check_orders(job: Job) -> None:
-    """Refuse a job with an order no layout can serve (see the module docstring)."""
+def check_orders(job: Job) -> Job:
+    """Refuse a job with an order no layout can serve (see the module docstring); return
+    ``job`` with its capacity checked against the stations' margins: carrying more than one
+    part at once (``sequencing.max_parts`` > 1, from the robot file) needs a base layout that
+    holds the combined ``sequencing.max_payload`` at every station the orders use (the same
+    certification); when one has none, the job carries one part at a time, and
+    ``sequencing.capacity`` says why."""
     if not job.orders:
-        return
+        return job
     from planner.planning.waypoint_checks import check_waypoints
     from planner.rooms.certify import NotCertified, certify
 
@@ -80,8 +114,7 @@ def check_orders(job: Job) -> None:
             raise InputError(job.source, f"orders[{o.index}].mass", f"order of {o.part!r}: {o.mass:g} kg is heavier "
                              f"than any layout can carry (platform and part weigh {weight:.1f} N, the cables pull at "
                              f"most {lift:.1f} N together)")
-    carry = job.sequencing.max_payload if job.sequencing.max_parts > 1 else None
-    sc = _order_scenario(job, lambda o: carry if carry is not None else o.mass)
+    sc = _order_scenario(job, lambda o: o.mass)
 
     def where(k: int) -> tuple[str, str]:
         o = job.orders[k // 2]
@@ -95,16 +128,36 @@ def check_orders(job: Job) -> None:
         fld, what = where(k)
         raise InputError(job.source, fld, f"{what}: {exc.problem.replace(f'way-point {k + 1}', 'the station', 1)}") \
             from None
+
+    def failed_at(exc: NotCertified) -> int | None:
+        msg = str(exc)
+        return None if msg.startswith("start") else int(msg.split("way-point ", 1)[1].split()[0].rstrip(":,")) - 1
+
     try:
         certify(sc, seed=job.planner.seed)
     except NotCertified as exc:
-        msg = str(exc)
-        if msg.startswith("start"):
-            raise InputError(job.source, "scenario", f"the start: {msg}") from None
-        k = int(msg.split("way-point ", 1)[1].split()[0].rstrip(":,")) - 1
+        k = failed_at(exc)
+        if k is None:
+            raise InputError(job.source, "scenario", f"the start: {exc}") from None
         fld, what = where(k)
-        mass = carry if carry is not None else job.orders[k // 2].mass
-        raise InputError(job.source, fld, f"{what} has no base layout that holds {mass:g} kg: {msg}") from None
+        raise InputError(job.source, fld, f"{what} has no base layout that holds {job.orders[k // 2].mass:g} kg: "
+                         f"{exc}") from None
+    q = job.sequencing
+    if q.max_parts <= 1 or q.margins_checked:
+        return dataclasses.replace(job, sequencing=dataclasses.replace(q, margins_checked=True))
+    carry = float(q.max_payload)
+    try:
+        certify(_order_scenario(job, lambda o: carry), seed=job.planner.seed)
+    except NotCertified as exc:
+        k = failed_at(exc)
+        at = "the start" if k is None else f"station {getattr(job.orders[k // 2], 'pick' if k % 2 == 0 else 'place')!r}"
+        note = (f"one part at a time: {q.capacity or f'{q.max_parts} parts, {carry:g} kg'}, but {at} has no base "
+                f"layout that holds {carry:g} kg")
+        q = dataclasses.replace(q, max_parts=1, capacity=note, margins_checked=True)
+    else:
+        q = dataclasses.replace(q, capacity=f"{q.capacity or f'{q.max_parts} parts, {carry:g} kg'}; every station "
+                                f"holds {carry:g} kg", margins_checked=True)
+    return dataclasses.replace(job, sequencing=q)
 
 
 def order_nodes(job: Job) -> tuple[np.ndarray, list[str]]:
@@ -150,6 +203,19 @@ def order_tasks(orders: tuple[Order, ...], nodes, stations: dict) -> list[Task]:
     return out
 
 
+def step_names(tasks) -> list[str]:
+    """The sequence's steps of order tasks: their labels without ``task k: ``."""
+    return [t.label.split(": ", 1)[1] for t in tasks]
+
+
+def node_stations(job: Job) -> list:
+    """The station of each sequencing node: ``"start"``, the orders' pick stations, their
+    place stations, ``"end"`` (None when no written task follows: the shift ends at its
+    last place)."""
+    end = "end" if any(t.order is None for t in job.tasks) else None
+    return ["start", *(o.pick for o in job.orders), *(o.place for o in job.orders), end]
+
+
 def plan_shift(job: Job, optimize: bool | None = None) -> Job:
     """``job`` with its orders sequenced and expanded into tasks (see the module
     docstring) and its ``shift`` record; ``optimize`` overrides ``sequencing.optimize``.
@@ -160,6 +226,8 @@ def plan_shift(job: Job, optimize: bool | None = None) -> Job:
     if not job.orders or job.shift is not None:
         return job
     t0 = time.perf_counter()
+    if job.sequencing.max_parts > 1 and not job.sequencing.margins_checked:
+        job = check_orders(job)  # the stations' margins may lower the capacity
     q = job.sequencing
     optimize = q.optimize if optimize is None else optimize
     cost, speed, unrouted = cost_matrix(job)
@@ -184,8 +252,12 @@ def plan_shift(job: Job, optimize: bool | None = None) -> Job:
     path = [0, *nodes]
     per_task = tuple(float(cost[a, b]) for a, b in zip(path[:-1], path[1:]))
     tasks += [dataclasses.replace(t, index=len(tasks) + k) for k, t in enumerate(job.tasks)]
-    plan = ShiftPlan(tuple(t.label.split(": ", 1)[1] for t in tasks[:len(nodes)]), tuple(int(x) for x in nodes),
+    steps = tuple(step_names(tasks[:len(nodes)]))
+    plan = ShiftPlan(steps, tuple(int(x) for x in nodes),
                      float(estimate), float(written_estimate), per_task, status, time.perf_counter() - t0, speed,
                      unrouted, tuple(job.orders[t.order].deadline if t.kind == "place" else None
-                                     for t in tasks[:len(nodes)]))
+                                     for t in tasks[:len(nodes)]),
+                     steps, tuple(int(x) for x in nodes), 0, 0, float(estimate), float(estimate), 1.0, 0,
+                     int(q.max_parts), None if q.max_payload is None else float(q.max_payload), q.capacity,
+                     tuple(map(tuple, cost.tolist())))
     return dataclasses.replace(job, tasks=tuple(tasks), shift=plan)

@@ -51,6 +51,8 @@ class PlatformSpec(_Spec):
     inertia: Any = None
     radius: Annotated[Finite, Field(gt=0)] | None = None
     size: tuple[Annotated[Finite, Field(gt=0)], Annotated[Finite, Field(gt=0)], Annotated[Finite, Field(gt=0)]] | None = None
+    max_parts: Annotated[int, Strict(), Field(ge=1, le=10)] = 1
+    max_payload: Mass | None = None
 
     @model_validator(mode="after")
     def _one_shape(self):
@@ -282,9 +284,14 @@ def robot_from_dict(raw: dict, source: str = "<memory>") -> Robot:
         I = np.diag(inertia) if np.ndim(inertia) == 1 else np.array(inertia, dtype=float)
         if not np.allclose(I, I.T) or np.any(np.linalg.eigvalsh(0.5 * (I + I.T)) < 0):
             raise InputError(source, "platform.inertia", "must be symmetric positive semi-definite")
+    if spec.platform.max_parts > 1 and spec.platform.max_payload is None:
+        raise InputError(source, "platform.max_payload", f"max_parts = {spec.platform.max_parts} needs the total "
+                         "mass [kg] of the parts the platform may carry at once")
     shape = (float(spec.platform.radius or DEFAULT_PLATFORM_RADIUS) if spec.platform.size is None else None)
     platform = Platform(model=model, mass=float(spec.platform.mass), com=_ro(spec.platform.com), inertia=_ro(I),
-                        radius=shape, size=None if spec.platform.size is None else _ro(spec.platform.size))
+                        radius=shape, size=None if spec.platform.size is None else _ro(spec.platform.size),
+                        max_parts=int(spec.platform.max_parts),
+                        max_payload=None if spec.platform.max_payload is None else float(spec.platform.max_payload))
 
     bases = tuple(Base(
         name=b.name, mass=float(b.mass), com=_ro(b.com), contacts=_ro(b.contacts), friction=float(b.friction),

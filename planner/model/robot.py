@@ -96,7 +96,8 @@ def frozen_array(a) -> np.ndarray:
 class Platform(ValueEquality):
     """The moving platform. ``com`` (3,) in the platform frame, ``inertia`` (3, 3) about the com;
     collision shape a sphere of ``radius`` or a box of full lengths ``size`` (3,), centred on
-    the platform origin."""
+    the platform origin; ``max_parts`` and ``max_payload`` [kg] what a job's orders may load
+    on it at once (the job may only lower them, and the stations' margins must hold it)."""
 
     model: PlatformModel
     mass: float
@@ -104,6 +105,10 @@ class Platform(ValueEquality):
     inertia: np.ndarray
     radius: float | None = 0.05
     size: np.ndarray | None = None
+    #: parts it may carry at once (a job's orders; 1: one part at a time)
+    max_parts: int = 1
+    #: the total mass [kg] of the parts it may carry at once (None: any one part's)
+    max_payload: float | None = None
 
 
 @dataclass(frozen=True, eq=False)

@@ -74,10 +74,11 @@ def test_orders_no_layout_serves_are_refused_before_planning(tmp_path, order, fi
     assert "\n" not in str(err.value) and not (tmp_path / "out").exists()
 
 
-def test_max_parts_needs_max_payload():
+def test_a_job_cannot_carry_more_parts_than_its_robot():
+    # the capacity comes from the robot file (tests/jobs/test_capacity.py); mopick carries one part at a time
     with pytest.raises(InputError) as err:
-        job_from_dict(_job(sequencing={"max_parts": 2}), source="job.toml")
-    assert err.value.field == "sequencing.max_payload"
+        job_from_dict(_job(sequencing={"max_parts": 2, "max_payload": 0.5}), source="job.toml")
+    assert err.value.field == "sequencing.max_parts" and "only lower" in err.value.problem
 
 
 def test_the_sequence_is_the_optimum_of_the_jobs_cost_matrix():
