@@ -14,7 +14,7 @@ duration measured so far. Its :meth:`LegCosts.matrix` is the real duration (the 
 measurements) of each measured leg, and every other leg's estimate times the calibration
 ratio: the median over the measured legs of real over estimated duration (a median, so one
 leg far slower than its estimate does not make every other leg slow; legs estimated at
-zero, a station to itself, left out; 1 before any leg is measured).
+zero, a station to itself, left out; 1 until :data:`MIN_LEGS` legs are measured).
 """
 
 from __future__ import annotations
@@ -26,6 +26,8 @@ import numpy as np
 
 #: legs whose estimate is below this [s] do not count in the calibration ratio
 MIN_ESTIMATE = 1e-3
+#: measurements the calibration ratio needs (1 before: one leg says little about the others)
+MIN_LEGS = 3
 
 
 def grams(mass: float) -> int:
@@ -80,7 +82,7 @@ class LegCosts:
         """The calibration ratio (see the module docstring)."""
         ratios = [v / e for (a, b, _g), values in self.measured.items()
                   if (e := self.estimated(a, b)) >= MIN_ESTIMATE for v in values]
-        return float(np.median(ratios)) if ratios else 1.0
+        return float(np.median(ratios)) if len(ratios) >= MIN_LEGS else 1.0
 
     def leg(self, a: str | None, b: str | None, payload: float, ratio: float | None = None) -> float:
         """The refined duration [s] of a leg (see the module docstring); 0 to no end."""

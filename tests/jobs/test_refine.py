@@ -111,15 +111,18 @@ def test_measured_legs_replace_their_estimates_and_calibrate_the_others():
     assert legs.ratio() == 1.0 and np.array_equal(legs.matrix(), est)
     legs.record("start", "A", 0.0, 12.0)  # 3x its estimate
     m = legs.matrix()
-    assert legs.ratio() == pytest.approx(3.0)
-    assert m[0, 1] == 12.0 and m[1, 2] == pytest.approx(6.0) and m[0, 2] == pytest.approx(18.0)
-    assert m[1, 3] == 0.0  # no end
+    assert legs.ratio() == 1.0  # one leg does not calibrate the others yet
+    assert m[0, 1] == 12.0 and m[1, 2] == 2.0 and m[0, 2] == 6.0
     legs.record("A", "B", 0.3, 4.0)  # twice its estimate, with the part on board
-    assert legs.ratio() == pytest.approx(2.5) and legs.matrix()[1, 2] == 4.0  # the median of 3 and 2
+    legs.record("B", "A", 0.0, 10.0)  # 5x
+    m = legs.matrix()
+    assert legs.ratio() == pytest.approx(3.0)  # the median of 3, 2 and 5
+    assert m[0, 1] == 12.0 and m[1, 2] == 4.0 and m[0, 2] == pytest.approx(18.0)
+    assert m[1, 3] == 0.0  # no end
     # a leg is its stations and the payload on the way: empty, A -> B is not measured
-    assert legs.leg("A", "B", 0.0) == pytest.approx(2.0 * 2.5)
-    legs.record("B", "A", 0.0, 200.0)  # one leg far slower than estimated does not slow every other
-    assert legs.ratio() == pytest.approx(3.0)
+    assert legs.leg("A", "B", 0.0) == pytest.approx(2.0 * 3.0)
+    legs.record("B", "start", 0.0, 600.0)  # one leg far slower than estimated does not slow every other
+    assert legs.ratio() == pytest.approx(4.0)
     assert differs(est, legs.matrix(), [1, 2], 0.25) and not differs(est, est * 1.2, [1, 2], 0.25)
 
 
@@ -209,3 +212,21 @@ def test_a_job_reports_the_initial_and_executed_sequences(tmp_path, monkeypatch)
     assert all(t.status == "done" for t in rep.tasks)
     md = (tmp_path / "report.md").read_text()
     assert "| executed sequence |" in md and "Re-solved" in md
+
+
+def test_a_failed_pick_leaves_its_place_next_to_be_cancelled_and_the_rest_re_solved():
+    x = {"A": 2.0, "B": 4.0, "C": 10.0, "D": 12.0}
+    job, cost = _job(x, [("A", "D"), ("C", "B"), ("B", "A")], 1, tolerance=0.0)
+    from planner.jobs.shift import order_tasks
+
+    ref = Refiner(job)
+    first = list(ref.nodes)
+    tasks = order_tasks(job.orders, first, job.stations)
+    # the first pick is not planned: the robot stays at the start, nothing on board
+    ref.observe(tasks[0], "unplanned", None, 0.0, False)
+    ref.legs.record("start", tasks[2].station, 0.0, 500.0)  # and the next pick is far slower than estimated
+    changed = ref.resequence(0, tasks, ["unplanned"], 0.0)
+    assert ref.resolves == 1 and changed is not None
+    assert changed[1].kind == "place" and changed[1].order == tasks[0].order  # cancelled when reached
+    assert sorted(ref.nodes) == sorted(first) and [t.index for t in changed] == list(range(len(first)))
+    assert ref.at == "start" and ref.elapsed == 0.0
