@@ -11,7 +11,9 @@ order's part after a pick, nothing after a place or at the start): exact for
 
 :class:`LegCosts` holds the estimated matrix and every real (planned, timed, verified) leg
 duration measured so far. Its :meth:`LegCosts.matrix` is the real duration (the mean of its
-measurements) of each measured leg, and every other leg's estimate times the calibration
+measurements; a leg not measured with its payload, the mean of the same stations' legs
+measured with other payloads: the path and the layouts depend on the stations far more than
+on a part's mass) of each measured leg, and every other leg's estimate times the calibration
 ratio: the median over the measured legs of real over estimated duration (a median, so one
 leg far slower than its estimate does not make every other leg slow; legs estimated at
 zero, a station to itself, left out; 1 until :data:`MIN_LEGS` legs are measured).
@@ -89,6 +91,8 @@ class LegCosts:
         if b is None:
             return 0.0
         values = self.measured.get(self.key(a, b, payload))
+        if not values:  # the same stations measured with another payload
+            values = [v for (a2, b2, _g), vs in self.measured.items() if (a2, b2) == (a, b) for v in vs]
         if values:
             return float(np.mean(values))
         return self.estimated(a, b) * (self.ratio() if ratio is None else ratio)

@@ -119,10 +119,12 @@ def test_measured_legs_replace_their_estimates_and_calibrate_the_others():
     assert legs.ratio() == pytest.approx(3.0)  # the median of 3, 2 and 5
     assert m[0, 1] == 12.0 and m[1, 2] == 4.0 and m[0, 2] == pytest.approx(18.0)
     assert m[1, 3] == 0.0  # no end
-    # a leg is its stations and the payload on the way: empty, A -> B is not measured
-    assert legs.leg("A", "B", 0.0) == pytest.approx(2.0 * 3.0)
+    # A -> B empty was not measured: the same stations with the part on board stand in
+    assert legs.leg("A", "B", 0.0) == 4.0 and legs.leg("B", "A", 0.3) == 10.0
+    legs.record("A", "B", 0.0, 6.0)
+    assert legs.leg("A", "B", 0.0) == 6.0 and legs.leg("A", "B", 0.3) == 4.0 and legs.leg("A", "B", 0.1) == 5.0
     legs.record("B", "start", 0.0, 600.0)  # one leg far slower than estimated does not slow every other
-    assert legs.ratio() == pytest.approx(4.0)
+    assert legs.ratio() == pytest.approx(3.0)  # the median of 3, 2, 5, 3 and 100
     assert differs(est, legs.matrix(), [1, 2], 0.25) and not differs(est, est * 1.2, [1, 2], 0.25)
 
 
