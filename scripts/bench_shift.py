@@ -94,6 +94,7 @@ def run_item(item: Item, threads: int | None = None) -> dict:
     return {"scene": item.scene, "variant": item.variant, "orders": item.orders, "tasks": len(tasks),
             "done": sum(t.status == "done" for t in tasks),
             "not_done": [f"{t.label}: {t.status}" for t in tasks if t.status != "done"],
+            "not_done_reasons": [f"{t.label}: {t.status}: {t.reason}" for t in tasks if t.status != "done"],
             "estimate": planned.shift.estimate, "written_estimate": planned.shift.written_estimate,
             "real": tl["orders_duration"], "status": planned.shift.status, "solve_time": planned.shift.solve_time,
             "planning_time": sum(t.planning_time for t in tasks), "wall_time": time.perf_counter() - t0,
