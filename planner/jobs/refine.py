@@ -22,6 +22,7 @@ zero, a station to itself, left out; 1 until :data:`MIN_LEGS` legs are measured)
 from __future__ import annotations
 
 import dataclasses
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -148,6 +149,7 @@ class Refiner:
         self.elapsed = 0.0
         self.resolves = 0
         self.resequenced = 0
+        self.resolve_time = 0.0
         q = job.sequencing
         self.active = bool(q.refine) and sh.status != "written" and len(sh.cost) > 0
         self.events: list[str] = []
@@ -189,13 +191,16 @@ class Refiner:
         max_mass = q.max_payload if q.max_payload is not None else float(self.masses.max())
         _, current = seqmod.remaining_cost(cost, free, priority)
         self.resolves += 1
+        t0 = time.perf_counter()
         try:
             sol = seqmod.solve(cost, self.masses, q.max_parts, max_mass, deadlines, priority,
                                budget=q.refine_budget, hint=free, done=sorted(done), carried=sorted(carried),
                                elapsed=self.elapsed)
         except seqmod.NoSequence as exc:
+            self.resolve_time += time.perf_counter() - t0
             self.events.append(f"after task {k + 1}: kept the sequence ({exc})")
             return None
+        self.resolve_time += time.perf_counter() - t0
         if sol.objective >= current - 1e-6 or list(sol.nodes) == free:
             self.events.append(f"after task {k + 1}: re-solved, the sequence stays ({current:.1f} s)")
             return None
@@ -226,5 +231,5 @@ class Refiner:
             shift, steps=tuple(step_names(order)), nodes=tuple(int(x) for x in self.nodes),
             task_estimates=tuple(self.task_estimates()),
             deadlines=tuple(self.job.orders[t.order].deadline if t.kind == "place" else None for t in order),
-            resolves=self.resolves, resequenced=self.resequenced, final_estimate=final, executed_estimate=executed,
+            resolves=self.resolves, resequenced=self.resequenced, resolve_time=self.resolve_time, final_estimate=final, executed_estimate=executed,
             ratio=float(self.legs.ratio()), measured_legs=len(self.legs.measured))

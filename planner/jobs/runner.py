@@ -128,9 +128,9 @@ class JobReport:
             lines += [f"Orders sequenced ({sh.status}, {sh.solve_time:.2f} s): {' → '.join(first)}.", ""]
             if tuple(sh.steps) != first:
                 lines += [f"Executed, re-sequenced on real durations: {' → '.join(sh.steps)}.", ""]
-            lines += [f"Re-solved {sh.resolves} times on the real durations of the legs planned so far "
-                      f"({sh.measured_legs} legs measured, real / estimated {sh.ratio:.2f}); {sh.resequenced} "
-                      "changed the sequence.", "",
+            lines += [f"Re-solved {sh.resolves} times ({sh.resolve_time:.1f} s) on the real durations of the legs "
+                      f"planned so far ({sh.measured_legs} legs measured, real / estimated {sh.ratio:.2f}); "
+                      f"{sh.resequenced} changed the sequence.", "",
                       "| orders | estimated [s] | refined [s] | real [s] |", "|---|---|---|---|",
                       f"| chosen sequence | {sh.estimate:.1f} | - | - |",
                       f"| executed sequence | {_num(sh.executed_estimate)} | {_num(sh.final_estimate)} | "

@@ -44,7 +44,7 @@ class ShiftPlan:
     are those of the sequence executed; ``initial_steps`` and ``initial_nodes`` the sequence
     first chosen, ``estimate`` its estimated duration; ``resolves`` how many times the rest of
     the shift was solved again on refined durations and ``resequenced`` how many of those
-    changed the sequence; ``final_estimate`` [s] the executed sequence's duration on the
+    changed the sequence, ``resolve_time`` [s] their wall time; ``final_estimate`` [s] the executed sequence's duration on the
     final refined matrix (real durations of the legs measured, the others' estimates times
     ``ratio``, the calibration of real over estimated durations of the measured legs) and
     ``executed_estimate`` [s] on the initial estimate; ``measured_legs`` the distinct legs
@@ -67,6 +67,7 @@ class ShiftPlan:
     initial_nodes: tuple[int, ...] = ()
     resolves: int = 0
     resequenced: int = 0
+    resolve_time: float = 0.0
     final_estimate: float | None = None
     executed_estimate: float | None = None
     ratio: float = 1.0
@@ -257,7 +258,8 @@ def plan_shift(job: Job, optimize: bool | None = None) -> Job:
                      float(estimate), float(written_estimate), per_task, status, time.perf_counter() - t0, speed,
                      unrouted, tuple(job.orders[t.order].deadline if t.kind == "place" else None
                                      for t in tasks[:len(nodes)]),
-                     steps, tuple(int(x) for x in nodes), 0, 0, float(estimate), float(estimate), 1.0, 0,
-                     int(q.max_parts), None if q.max_payload is None else float(q.max_payload), q.capacity,
-                     tuple(map(tuple, cost.tolist())))
+                     initial_steps=steps, initial_nodes=tuple(int(x) for x in nodes),
+                     final_estimate=float(estimate), executed_estimate=float(estimate),
+                     max_parts=int(q.max_parts), max_payload=None if q.max_payload is None else float(q.max_payload),
+                     capacity=q.capacity, cost=tuple(map(tuple, cost.tolist())))
     return dataclasses.replace(job, tasks=tuple(tasks), shift=plan)

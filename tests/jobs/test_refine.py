@@ -214,6 +214,11 @@ def test_a_job_reports_the_initial_and_executed_sequences(tmp_path, monkeypatch)
     assert all(t.status == "done" for t in rep.tasks)
     md = (tmp_path / "report.md").read_text()
     assert "| executed sequence |" in md and "Re-solved" in md
+    # a re-run resumes every task: the same measured durations give the same re-solves and sequence
+    lines = []
+    again = runner.run_job(job_from_dict(raw, source="job.toml"), tmp_path, progress=lines.append, figures=False)
+    assert sum("done in an earlier run (skipped)" in m for m in lines) == 6
+    assert again.shift.nodes == tuple(sh["nodes"]) and again.shift.resolves == sh["resolves"]
 
 
 def test_a_failed_pick_leaves_its_place_next_to_be_cancelled_and_the_rest_re_solved():
