@@ -127,7 +127,8 @@ def main(argv: list[str] | None = None) -> int:
     load1 = os.getloadavg()
     rev = subprocess.run(["git", "-C", old, "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
     lines = ["# Compiled kernels: this tree against an older one, side by side", "",
-             f"`python scripts/compare_kernel_versions.py --old <checkout of {rev or a.old}> --rounds {a.rounds}`; "
+             f"`python scripts/compare_kernel_versions.py --old <checkout of {rev or a.old}> --rounds {a.rounds} "
+             f"--robots {a.robots} --edges {a.edges}`; "
              f"medians over {a.rounds} rounds of fresh processes, the trees alternating; load average (1 min) "
              f"{load0[0]:.2f} before, {load1[0]:.2f} after.", "",
              "| case | measure | old | new | new / old |", "|---|---|---:|---:|---:|"]
