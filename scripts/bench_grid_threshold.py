@@ -39,17 +39,13 @@ from planner.collision.broad_phase import may_collide_at  # noqa: E402
 
 
 @njit(cache=True)
-def _loop(A, B, L, U, P, BS, cable_base, base_reach, base_height, base_exact, platform_reach, platform_exact,
-          cable_r, exit_trim, anchor_trim, crossable, obstacles, shapes, grid, d_min, out):
+def _loop(A, B, L, U, P, BS, cable_base, tables, out):
     for q in range(A.shape[0]):
-        out[q, 0], out[q, 1], out[q, 2] = may_collide_at(
-            A[q], B[q], L[q], U[q], P[q], BS[q], cable_base, base_reach, base_height, base_exact, platform_reach,
-            platform_exact, cable_r, exit_trim, anchor_trim, crossable, obstacles, shapes, grid, d_min)
+        out[q, 0], out[q, 1], out[q, 2] = may_collide_at(A[q], B[q], L[q], U[q], P[q], BS[q], cable_base, tables)
 
 
 def time_checks(scenario, states: int, spread: float, repeats: int) -> dict:
     from planner.collision.broad_phase import obstacle_grid
-    from planner.collision.world import END_TRIM
     from planner.planning.state_space import StateSpaceMap
     from planner.planning.validity import ValidityChecker
     from planner.statics.frames import platform_frame
@@ -73,16 +69,14 @@ def time_checks(scenario, states: int, spread: float, repeats: int) -> dict:
             lst.append(x)
     geo = [np.ascontiguousarray(np.array(x, dtype=float)) for x in geo]
     grid = obstacle_grid(world.box_table, min_count=0)
-    common = (np.ascontiguousarray(ra.cable_base, dtype=np.int64), world.base_reach, world.base_height,
-              world.base_exact, float(world.platform_reach), bool(world.platform_exact), world.cable_radii, END_TRIM,
-              float(world.anchor_trim), world.crossable_matrix, world.box_table, world.shape_table)
+    cable_base = np.ascontiguousarray(ra.cable_base, dtype=np.int64)
     variants = {"grid": grid, "scan": (np.zeros(5), np.zeros(1, dtype=np.int64))}
     codes = {name: np.empty((states, 3), dtype=np.int64) for name in variants}
     ts = {name: [] for name in variants}
     for _ in range(repeats + 1):  # the variants in turn; the first pass compiles or loads
         for name, g in variants.items():
             t0 = time.perf_counter()
-            _loop(*geo, *common, g, float(world.d_min), codes[name])
+            _loop(*geo, cable_base, (*world.tables[:11], g, world.tables[12]), codes[name])
             ts[name].append(time.perf_counter() - t0)
     out = {name: 1e9 * float(np.median(t[1:])) / states for name, t in ts.items()}
     assert np.array_equal(codes["grid"], codes["scan"])

@@ -116,7 +116,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", default=str(ROOT / "results" / "compare" / "kernels.md"))
     a = ap.parse_args(argv)
     old, new = str(FsPath(a.old).resolve()), str(ROOT)
-    cases = [*a.robots.split(","), "checks"]
+    cases = [*(r for r in a.robots.split(",") if r), "checks"]
     load0 = os.getloadavg()
     res: dict = {t: {c: [] for c in cases} for t in ("old", "new")}
     for r in range(a.rounds):

@@ -244,12 +244,11 @@ def _column_shape(x, y, r, h):
 
 
 @njit(cache=True)
-def may_collide_at(a, b, L, u, pos, bases, cable_base, base_reach, base_height, base_exact,
-                   platform_reach, platform_exact, cable_radius, exit_trim, anchor_trim, crossable,
-                   obstacles, shapes, grid, d_min):
+def may_collide_at(a, b, L, u, pos, bases, cable_base, tables):
     """(status, a, b) from the configuration's cable geometry (exits ``a`` (m, 3), anchors
     ``b`` (m, 3), lengths ``L`` (m,), unit vectors ``u`` (m, 3)), platform origin ``pos``
-    (3,) and ``bases`` (p, 3): status 0 = certainly free, 1 = base centres ``a``, ``b``
+    (3,), ``bases`` (p, 3), each cable's base and the world's ``tables``
+    (:attr:`planner.collision.world.CollisionWorld.tables`, see :func:`may_collide`): status 0 = certainly free, 1 = base centres ``a``, ``b``
     closer than d_min, 2 = ask FCL (the indices name the first suspect pair), 3 = part
     ``a`` (base index, or p for the platform) touches obstacle ``b``, 4 = base ``a``
     touches base or platform (index p) ``b`` (3 and 4 only between exact shapes:
@@ -257,6 +256,8 @@ def may_collide_at(a, b, L, u, pos, bases, cable_base, base_reach, base_height, 
     names the first obstacle (in index order) a bounding shape meets; ``grid``
     (:func:`obstacle_grid`) restricts the search to the cells under the robot's bounding
     rectangle (an empty grid: every obstacle)."""
+    (base_reach, base_height, base_exact, platform_reach, platform_exact, cable_radius, exit_trim, anchor_trim,
+     crossable, obstacles, shapes, grid, d_min) = tables
     p = bases.shape[0]
     m = cable_base.shape[0]
     for j in range(p):
@@ -383,10 +384,11 @@ def may_collide_at(a, b, L, u, pos, bases, cable_base, base_reach, base_height, 
     return 0, -1, -1
 
 
-def may_collide(ra, pose, bases, base_reach, base_height, base_exact, platform_reach, platform_exact,
-                cable_radius, exit_trim, anchor_trim, crossable, obstacles, shapes, grid, d_min):
+def may_collide(ra, pose, bases, tables):
     """:func:`may_collide_at` at a configuration: platform ``pose`` (n_pose,), ``bases``
-    (p, 3); ``base_reach`` (p,) bounds each base's footprint radius about its origin,
+    (p, 3); ``tables`` one tuple (base_reach, base_height, base_exact, platform_reach,
+    platform_exact, cable_radius, exit_trim, anchor_trim, crossable, obstacles, shapes,
+    grid, d_min), in which ``base_reach`` (p,) bounds each base's footprint radius about its origin,
     ``platform_reach`` the platform's radius about its origin; ``crossable`` (m, m) marks
     the cable pairs to test; ``obstacles`` (O, 6) boxes and ``shapes`` (O, 9) rows from
     :func:`obstacle_boxes` and :func:`obstacle_shapes`, ``grid`` from :func:`obstacle_grid`.
@@ -395,6 +397,4 @@ def may_collide(ra, pose, bases, base_reach, base_height, base_exact, platform_r
     another LLVM optimisation of the whole broad phase."""
     a, b, L, u = cable_geometry(ra, pose, bases)
     pos, _ = platform_frame(ra.model_code, pose)
-    return may_collide_at(a, b, L, u, pos, bases, ra.cable_base, base_reach, base_height, base_exact,
-                          platform_reach, platform_exact, cable_radius, exit_trim, anchor_trim, crossable,
-                          obstacles, shapes, grid, d_min)
+    return may_collide_at(a, b, L, u, pos, bases, ra.cable_base, tables)

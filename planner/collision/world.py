@@ -194,6 +194,10 @@ class CollisionWorld:
         self.crossable_matrix = np.zeros((robot.m, robot.m), dtype=np.bool_)
         for i, k in self._crossable:
             self.crossable_matrix[i, k] = True
+        #: the compiled broad phase's tables, one tuple (order: :func:`planner.collision.broad_phase.may_collide`)
+        self.tables = (self.base_reach, self.base_height, self.base_exact, float(self.platform_reach),
+                       bool(self.platform_exact), self.cable_radii, END_TRIM, float(self.anchor_trim),
+                       self.crossable_matrix, self.box_table, self.shape_table, self.grid, float(self.d_min))
 
     # ------------------------------------------------------------------ poses
     def _place(self, config: Configuration) -> np.ndarray:
@@ -312,12 +316,8 @@ class CollisionWorld:
 
         The compiled broad phase answers first (see :mod:`planner.collision.broad_phase`);
         FCL's narrow phase runs only where a bounding shape meets something."""
-        status, j, k = may_collide(
-            self.robot.arrays, np.ascontiguousarray(config.platform, dtype=float),
-            np.ascontiguousarray(config.bases, dtype=float), self.base_reach, self.base_height,
-            self.base_exact, self.platform_reach, self.platform_exact, self.cable_radii, END_TRIM,
-            self.anchor_trim, self.crossable_matrix, self.box_table, self.shape_table, self.grid,
-            self.d_min)
+        status, j, k = may_collide(self.robot.arrays, np.ascontiguousarray(config.platform, dtype=float),
+                                   np.ascontiguousarray(config.bases, dtype=float), self.tables)
         return self.resolve(config, status, j, k)
 
     def resolve(self, config: Configuration, status: int, j: int, k: int) -> Contact | None:

@@ -31,7 +31,7 @@ import numpy as np
 from numba import njit
 
 from planner.collision.broad_phase import may_collide_at
-from planner.collision.world import END_TRIM, CollisionWorld
+from planner.collision.world import CollisionWorld
 from planner.model.config import Configuration
 from planner.planning.drive import aligned_bases, edge_phases
 from planner.scenario.model import Scenario
@@ -62,15 +62,13 @@ def classify_config(pose, bases, cables, margin, collision):
     * ``margin``: compiled (bool), the zonotope tables
       (:attr:`planner.wrench.fast_margin.MarginEvaluator.zonotope_tables`), the required
       wrench set (q, n), facets only (bool), margin_min [N];
-    * ``collision``: the broad phase's arguments after ``cable_base``
-      (:func:`planner.collision.broad_phase.may_collide_at`).
+    * ``collision``: the broad phase's tables
+      (:attr:`planner.collision.world.CollisionWorld.tables`).
 
     The margin is NaN where it was not computed (a cable length failed first, or it is left
     to Python)."""
     model_code, cable_base, exit_local, anchor_local, lmin, lmax = cables
     zono, tables, rws, facets_only, margin_min = margin
-    (base_reach, base_height, base_exact, platform_reach, platform_exact, cable_r, exit_trim, anchor_trim,
-     crossable, obstacles, shapes, grid, d_min) = collision
     a, b, L, u = cable_geometry_of(model_code, cable_base, exit_local, anchor_local, pose, bases)
     mu = np.nan
     for i in range(L.shape[0]):
@@ -82,9 +80,7 @@ def classify_config(pose, bases, cables, margin, collision):
         if mu < margin_min:
             return MARGIN, mu
     pos, _ = platform_frame(model_code, pose)
-    st, _, _ = may_collide_at(a, b, L, u, pos, bases, cable_base, base_reach, base_height, base_exact,
-                              platform_reach, platform_exact, cable_r, exit_trim, anchor_trim, crossable,
-                              obstacles, shapes, grid, d_min)
+    st, _, _ = may_collide_at(a, b, L, u, pos, bases, cable_base, collision)
     if st == 1:
         return D_MIN, mu
     if st == 3 or st == 4:
@@ -103,7 +99,7 @@ def warm_config_parts(pose: np.ndarray, bases: np.ndarray, args: tuple) -> None:
     model_code, cable_base, exit_local, anchor_local = cables[:4]
     a, b, L, u = cable_geometry_of(model_code, cable_base, exit_local, anchor_local, pose, bases)
     pos, _ = platform_frame(model_code, pose)
-    may_collide_at(a, b, L, u, pos, bases, cable_base, *collision)
+    may_collide_at(a, b, L, u, pos, bases, cable_base, collision)
 
 
 @njit(cache=True)
@@ -187,10 +183,7 @@ class ValidityChecker:
                   np.ascontiguousarray(ra.anchor_local, dtype=float), self._lmin, self._lmax)
         margin = (zono, tables, np.ascontiguousarray(self._rws, dtype=float), bool(ev.facets_only),
                   float(self.margin_min))
-        collision = (w.base_reach, w.base_height, w.base_exact, float(w.platform_reach), bool(w.platform_exact),
-                     w.cable_radii, END_TRIM, float(w.anchor_trim), w.crossable_matrix, w.box_table,
-                     w.shape_table, w.grid, float(w.d_min))
-        return cables, margin, collision
+        return cables, margin, w.tables
 
     def resolve(self, code: int, config: Configuration) -> bool:
         """Finish a :func:`classify_config` answer: the margin (when left to Python) and

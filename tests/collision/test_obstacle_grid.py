@@ -55,9 +55,7 @@ def _configs(rng, sc, k, spread):
 
 
 def _answer(w, pose, bases, grid):
-    st_, j, k = may_collide(w.robot.arrays, pose, bases, w.base_reach, w.base_height, w.base_exact, w.platform_reach,
-                            w.platform_exact, w.cable_radii, 0.02, w.anchor_trim, w.crossable_matrix, w.box_table,
-                            w.shape_table, grid, w.d_min)
+    st_, j, k = may_collide(w.robot.arrays, pose, bases, (*w.tables[:11], grid, w.tables[12]))
     return int(st_), int(j), int(k)
 
 
