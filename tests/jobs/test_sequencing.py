@@ -12,38 +12,7 @@ from hypothesis import strategies as st
 
 from conftest import examples
 from planner.jobs.sequencing import NoSequence, solve
-
-
-def brute_force(cost, masses, max_parts, max_mass, deadlines, priority):
-    """Every feasible visiting order by depth-first search (independent of the module):
-    (best objective, the orders reaching it within 1e-9, the number of feasible orders)."""
-    n = len(masses)
-    end = 2 * n + 1
-    best = [np.inf, []]
-    count = [0]
-
-    def go(node, t, carried, done, seq, extra):
-        if len(done) == n:
-            total = t + cost[node, end] + extra
-            count[0] += 1
-            if total < best[0] - 1e-9:
-                best[0], best[1] = total, [tuple(seq)]
-            elif abs(total - best[0]) <= 1e-9:
-                best[1].append(tuple(seq))
-            return
-        for i in range(n):
-            if i in done:
-                continue
-            if i in carried:  # place it
-                t2 = t + cost[node, n + 1 + i]
-                if t2 > deadlines[i] + 1e-9:
-                    continue
-                go(n + 1 + i, t2, carried - {i}, done | {i}, seq + [n + 1 + i], extra + priority[i] * t2)
-            elif len(carried) < max_parts and sum(masses[j] for j in carried) + masses[i] <= max_mass + 1e-9:
-                go(1 + i, t + cost[node, 1 + i], carried | {i}, done, seq + [1 + i], extra)
-
-    go(0, 0.0, frozenset(), frozenset(), [], 0.0)
-    return best[0], best[1], count[0]
+from shift_brute import brute_rest
 
 
 @st.composite
@@ -75,7 +44,7 @@ def shifts(draw):
 @given(shifts())
 def test_the_sequence_is_a_brute_force_optimum(case):
     cost, masses, max_parts, max_mass, deadlines, priority = case
-    best, optima, count = brute_force(cost, masses, max_parts, max_mass, deadlines, priority)
+    best, optima, count = brute_rest(cost, masses, max_parts, max_mass, deadlines, priority, (), (), 0.0)
     if count == 0:
         with pytest.raises(NoSequence, match="proved infeasible"):
             solve(cost, masses, max_parts, max_mass, deadlines, priority, budget=20.0)
