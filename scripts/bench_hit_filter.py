@@ -12,15 +12,16 @@ Usage: python scripts/bench_hit_filter.py --old TREE [--room results/robustness/
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import statistics
-import subprocess
 import sys
 from pathlib import Path as FsPath
 
 ROOT = FsPath(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "scripts"))
+
+from compare_kernel_versions import run_in_tree  # noqa: E402
 
 from planner.scenario import load_scenario  # noqa: E402,F401  (the scripts import the package)
 
@@ -48,12 +49,7 @@ print("RESULT " + json.dumps({"ms": float(np.median(ts) * 1e3), "pairs": int(n.s
 
 
 def run(tree: str, room: str, k: int) -> dict:
-    env = {**os.environ, "PYTHONPATH": tree, "NUMBA_CACHE_DIR": f"/tmp/nc_hf_{FsPath(tree).name}"}
-    p = subprocess.run([sys.executable, "-c", CHILD, room, str(k)], capture_output=True, text=True, env=env, cwd=tree)
-    lines = [ln for ln in p.stdout.splitlines() if ln.startswith("RESULT ")]
-    if p.returncode != 0 or not lines:
-        raise SystemExit(f"{tree}: the child failed:\n{p.stderr[-2000:]}")
-    return json.loads(lines[-1][7:])
+    return run_in_tree(CHILD, tree, [room, str(k)], "hf")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -97,14 +97,20 @@ print("RESULT " + json.dumps(out))
 """
 
 
-def run(tree: str, case: str, edges: int) -> dict:
-    env = {**os.environ, "PYTHONPATH": tree, "NUMBA_CACHE_DIR": f"/tmp/nc_cmp_{FsPath(tree).name}"}
-    p = subprocess.run([sys.executable, "-c", CHILD, case, str(edges), tree], capture_output=True, text=True,
-                       env=env, cwd=tree)
+def run_in_tree(code: str, tree: str, args: list[str], cache: str) -> dict:
+    """Run ``code`` in a fresh Python process importing the package of ``tree`` (numba's
+    cache under /tmp/nc_<cache>_<tree name>) with ``args``; the JSON of its last
+    ``RESULT {...}`` line, or SystemExit with its stderr when it fails."""
+    env = {**os.environ, "PYTHONPATH": tree, "NUMBA_CACHE_DIR": f"/tmp/nc_{cache}_{FsPath(tree).name}"}
+    p = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, env=env, cwd=tree)
     lines = [ln for ln in p.stdout.splitlines() if ln.startswith("RESULT ")]
     if p.returncode != 0 or not lines:
-        raise SystemExit(f"{tree} {case}: the child failed:\n{p.stderr[-2000:]}")
+        raise SystemExit(f"{tree} {' '.join(args)}: the child failed:\n{p.stderr[-2000:]}")
     return json.loads(lines[-1][7:])
+
+
+def run(tree: str, case: str, edges: int) -> dict:
+    return run_in_tree(CHILD, tree, [case, str(edges), tree], "cmp")
 
 
 def main(argv: list[str] | None = None) -> int:
