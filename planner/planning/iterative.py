@@ -588,21 +588,23 @@ class _HitFilter:
         robot = scenario.robot
         c = float(scenario.planning.clearance)
         self.ra = robot.arrays
-        self.boxes, self.cyls = [], []
+        boxes, cyls = [], []
         for o in scenario.obstacles:
             if isinstance(o, Box):
                 h = 0.5 * np.asarray(o.size, dtype=float) + c
-                self.boxes.append((float(o.center[0]), float(o.center[1]), float(o.center[2]), *h,
-                                   math.cos(o.yaw), math.sin(o.yaw)))
+                boxes.append((float(o.center[0]), float(o.center[1]), float(o.center[2]), *h,
+                              math.cos(o.yaw), math.sin(o.yaw)))
             else:
-                self.cyls.append((float(o.center[0]), float(o.center[1]), 0.0, float(o.height) + c, float(o.radius) + c))
+                cyls.append((float(o.center[0]), float(o.center[1]), 0.0, float(o.height) + c, float(o.radius) + c))
         self.cable_r = np.array([0.5 * cb.diameter for cb in robot.cables]) + 1e-6
         pl = robot.platform
         self.platform_r = (float(pl.radius) if pl.size is None else 0.5 * float(np.linalg.norm(pl.size))) + 1e-6
         self.base_r = np.array([_body_radius(b) for b in robot.bases]) + 1e-6
         self.base_h = np.array([float(b.height) for b in robot.bases])
-        self.box_rows = np.array(self.boxes, dtype=float).reshape(-1, 8)
-        self.cyl_rows = np.array(self.cyls, dtype=float).reshape(-1, 5)
+        #: (nb, 8) boxes: centre, half extents grown by the clearance, cos and sin of the yaw;
+        #: (nc, 5) cylinders: cx, cy, zlo, zhi, radius grown by the clearance
+        self.box_rows = np.array(boxes, dtype=float).reshape(-1, 8)
+        self.cyl_rows = np.array(cyls, dtype=float).reshape(-1, 5)
         self.cable_base = np.ascontiguousarray(self.ra.cable_base, dtype=np.int64)
 
     def hits(self, poses: np.ndarray, bases: np.ndarray) -> np.ndarray:

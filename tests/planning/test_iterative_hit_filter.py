@@ -23,13 +23,13 @@ def reference_count(f: _HitFilter, poses, bases, platform_obstacles=True):
     out = np.zeros(len(poses), dtype=np.int64)
     for q in range(len(poses)):
         n = 0
-        for cx, cy, cz, hx, hy, hz, co, si in f.boxes:
+        for cx, cy, cz, hx, hy, hz, co, si in f.box_rows:
             n += int(segments_may_hit_box(b[q], a[q], f.cable_r, (cx, cy, cz), (hx, hy, hz), co, si).sum())
             loc = np.array([co * (pos[q, 0] - cx) + si * (pos[q, 1] - cy), -si * (pos[q, 0] - cx) + co * (pos[q, 1] - cy),
                             pos[q, 2] - cz])
             gap = np.maximum(np.abs(loc) - [hx, hy, hz], 0.0)
             n += int(platform_obstacles and gap @ gap <= f.platform_r ** 2)
-        columns = [(cx, cy, zlo, zhi, rad, None) for cx, cy, zlo, zhi, rad in f.cyls]
+        columns = [(cx, cy, zlo, zhi, rad, None) for cx, cy, zlo, zhi, rad in f.cyl_rows]
         columns += [(bases[q, k, 0], bases[q, k, 1], 0.0, f.base_h[k], f.base_r[k], k) for k in range(bases.shape[1])]
         for cx, cy, zlo, zhi, rad, k in columns:
             cables = np.ones(len(f.cable_r), bool) if k is None else ra.cable_base != k
